@@ -1,0 +1,97 @@
+"""Fixed-wing UAV kinematics and relative motion, thesis chapter 2.
+
+Symbols (thesis -> code): v -> ``airspeed`` [m/s], psi -> ``heading`` [rad],
+u -> ``heading_rate`` [rad/s], (T_x, T_y) -> ``moving_target_velocity`` [m/s]
+(target velocity minus wind, §2.2), v_r -> ``relative_speed`` [m/s],
+chi -> ``relative_course`` [rad], lambda_u -> ``course_rate_gain`` [-].
+
+Every function is a Numba scalar kernel; the ``*_u`` twins broadcast over arrays.
+"""
+
+import math
+
+import numba as nb
+
+from ..numerics import EPSILON, V_EPSILON, saturate
+
+_F8_4 = "float64(float64,float64,float64,float64)"
+
+
+@nb.njit(cache=True)
+def constrain_inputs(airspeed, heading_rate, min_airspeed, max_airspeed, max_heading_rate):
+    """Input constraints (2.2): 0 < v_min <= v <= v_max and |u| <= w_max.
+
+    The one place where the limits act on the vehicle: every simulator passes the
+    commanded (v, u) through here before integrating (2.1).
+    Returns ``(v, u)`` in [m/s], [rad/s].
+    """
+    v = min(max(airspeed, min_airspeed), max_airspeed)
+    return v, saturate(heading_rate, max_heading_rate)
+
+
+@nb.njit(cache=True)
+def unicycle_rates(airspeed, heading, heading_rate, wind_x, wind_y):
+    """Kinematics (2.1) with wind, eq. (2.4): (x', y', psi') in [m/s], [rad/s].
+
+    With the inertial position, (x', y') = (v cos psi + W_x, v sin psi + W_y).
+    """
+    return (airspeed * math.cos(heading) + wind_x,
+            airspeed * math.sin(heading) + wind_y,
+            heading_rate)
+
+
+@nb.njit(cache=True)
+def relative_rates(airspeed, heading, heading_rate, tx, ty):
+    """Relative motion (2.5): x_r' = v cos psi - T_x, y_r' = v sin psi - T_y, psi' = u."""
+    return airspeed * math.cos(heading) - tx, airspeed * math.sin(heading) - ty, heading_rate
+
+
+@nb.njit(cache=True)
+def relative_speed(airspeed, heading, tx, ty):
+    """Relative speed v_r of eq. (2.6) [m/s].
+
+    v_r = (v^2 + T_x^2 + T_y^2 - 2 v (T_x cos psi + T_y sin psi))^(1/2), computed as
+    the norm of (v cos psi - T_x, v sin psi - T_y), which is the same and never
+    takes the root of a rounding-negative number.
+    """
+    return math.hypot(airspeed * math.cos(heading) - tx, airspeed * math.sin(heading) - ty)
+
+
+@nb.njit(cache=True)
+def relative_course(airspeed, heading, tx, ty):
+    """Relative course chi = arctan2(v sin psi - T_y, v cos psi - T_x), eq. (2.6) [rad]."""
+    return math.atan2(airspeed * math.sin(heading) - ty, airspeed * math.cos(heading) - tx)
+
+
+@nb.njit(cache=True)
+def course_rate_gain(airspeed, heading, tx, ty):
+    """lambda_u(psi) = (v^2 - v (T_x cos psi + T_y sin psi)) / v_r^2, eq. (2.6) [-].
+
+    chi' = lambda_u u. For |T| < v it is >= 1/2 (thesis §2.2). At v_r -> 0 (only
+    possible when |T| = v) the ratio is guarded with V_EPSILON and stays finite.
+    """
+    vr = relative_speed(airspeed, heading, tx, ty)
+    num = airspeed * airspeed - airspeed * (tx * math.cos(heading) + ty * math.sin(heading))
+    return num / max(vr * vr, V_EPSILON * V_EPSILON)
+
+
+@nb.njit(cache=True)
+def polar_rates(relative_speed_, relative_course_, clock_angle, distance):
+    """Polar form (2.7): (r', theta') = (v_r cos(chi - theta), v_r sin(chi - theta) / r).
+
+    ``theta'`` is guarded at r = 0 with EPSILON. Units [m/s], [rad/s].
+    """
+    d = relative_course_ - clock_angle
+    return (relative_speed_ * math.cos(d),
+            relative_speed_ * math.sin(d) / max(distance, EPSILON))
+
+
+@nb.njit(cache=True)
+def heading_rate_lag(commanded_rate, heading_rate, lag_gain):
+    """First-order heading-rate actuator of §3.4.2: psi'' = k5 (psi'_c - psi') [rad/s^2]."""
+    return lag_gain * (commanded_rate - heading_rate)
+
+
+relative_speed_u = nb.vectorize([_F8_4], cache=True)(relative_speed)
+relative_course_u = nb.vectorize([_F8_4], cache=True)(relative_course)
+course_rate_gain_u = nb.vectorize([_F8_4], cache=True)(course_rate_gain)

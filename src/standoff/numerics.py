@@ -1,0 +1,56 @@
+"""Shared numerical guards and angle helpers: one `wrap_to_pi`, one `saturate`.
+
+Every function here is a Numba ``@njit`` scalar kernel (called by the compiled
+simulators) and has a broadcasting NumPy ufunc twin built from the same kernel
+(``*_u``), so there is one implementation for one case or a batch of a million.
+"""
+
+import math
+
+import numba as nb
+
+#: Distances below this are treated as zero [m]; far below any sensor resolution.
+R_EPSILON = 1e-9
+#: Speeds below this are treated as zero [m/s]; guards divisions by v_r.
+V_EPSILON = 1e-9
+#: Generic guard for divisions by a non-negative quantity (dimensionless).
+EPSILON = 1e-12
+
+_F8 = "float64(float64)"
+_F8_2 = "float64(float64,float64)"
+
+
+@nb.njit(cache=True)
+def wrap_to_pi(angle):
+    """Wrap an angle to [-pi, pi) [rad]; the thesis's <.> operator (§4.2.2)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@nb.njit(cache=True)
+def saturate(value, limit):
+    """Clamp ``value`` to [-limit, limit]; ``limit`` >= 0 (same unit as value)."""
+    if value > limit:
+        return limit
+    if value < -limit:
+        return -limit
+    return value
+
+
+@nb.njit(cache=True)
+def sat(value):
+    """Unit saturation sat(x) of eqs. (4.14) and (6.38): clamp to [-1, 1]."""
+    return saturate(value, 1.0)
+
+
+@nb.njit(cache=True)
+def sign(value):
+    """sgn(x) with sgn(0) = 0, as in eqs. (3.8), (4.4), (6.16), (6.36)."""
+    if value > 0.0:
+        return 1.0
+    if value < 0.0:
+        return -1.0
+    return 0.0
+
+
+wrap_to_pi_u = nb.vectorize([_F8], cache=True)(wrap_to_pi)
+saturate_u = nb.vectorize([_F8_2], cache=True)(saturate)
