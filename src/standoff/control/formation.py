@@ -1,0 +1,166 @@
+"""Heading-rate controllers of the leader and the followers, thesis §6.3, eqs. (6.36)-(6.46).
+
+Symbols: w_1^0 -> ``leader_course_rate`` [rad/s], mu -> ``saturation_slope`` [1/rad],
+w_max -> ``max_heading_rate`` [rad/s], r_c -> ``formation_radius`` [m], delta_w ->
+``rate_margin`` [m/s], k_1 -> ``gain`` [1/m], v_1 / v_i -> leader / follower airspeed [m/s],
+psi_1 / psi_i -> headings [rad], u_1 -> the leader's (applied) heading rate [rad/s].
+
+How chi_i of (6.40) is evaluated. chi_i is not a state of its own: it is the direction of the
+follower's *current* velocity relative to the leader,
+chi_i = atan2(v_i sin psi_i - v_1 sin psi_1, v_i cos psi_i - v_1 cos psi_1), and v_i1 its
+magnitude -- the ch. 2 relative course and speed with the leader's velocity as the moving
+"target" (``follower_relative_motion``). It therefore depends on both headings. The law (6.42)
+prescribes the rate chi_i'; differentiating v_i e(psi_i) - v_1 e(psi_1) = v_i1 e(chi_i) and
+projecting on e(chi_i + pi/2) gives the heading rate (6.41) that produces that chi_i' given
+the leader's actual heading rate u_1. When |psi_i'| is cut at w_max the prescribed chi_i' is
+not achieved, and V of (6.46) may grow.
+"""
+
+import math
+
+import numba as nb
+
+from ..models.kinematics import relative_course, relative_speed
+from ..numerics import EPSILON, sat, saturate, sign, wrap_to_pi
+
+#: lambda_u of (2.6)/(6.31) is >= 1/2 whenever ||v_s_hat|| < v_1 (§2.2:
+#: lambda_u - 1/2 = (v^2 - |T|^2) / (2 v_r^2)). u_1 = chi_1' / lambda_u uses
+#: max(lambda_u, MIN_COURSE_RATE_GAIN): identical under Assumption 6.2, and finite with the
+#: sign of chi_1' kept when an estimate ||v_s_hat|| >= v_1 makes lambda_u vanish or change sign.
+MIN_COURSE_RATE_GAIN = 0.5
+
+_F8_2 = "float64(float64,float64)"
+_F8_3 = "float64(float64,float64,float64)"
+_F8_4 = "float64(float64,float64,float64,float64)"
+_F8_5 = "float64(float64,float64,float64,float64,float64)"
+_F8_6 = "float64(float64,float64,float64,float64,float64,float64)"
+_F8_7 = "float64(float64,float64,float64,float64,float64,float64,float64)"
+_F8_11 = "float64(" + ",".join(["float64"] * 11) + ")"
+
+
+# --------------------------------------------------------------------------- leader (6.36)-(6.38)
+@nb.njit(cache=True)
+def leader_course_rate_sliding(relative_course_, desired_relative_course_, leader_course_rate):
+    """Sliding-mode relative-course rate (6.36): chi_1' = -w_1^0 sgn(chi_1 - chi_1^d) [rad/s].
+
+    The course error is wrapped to [-pi, pi) (the thesis leaves it unwrapped; unwrapped, a
+    desired course across the +-pi cut would send the leader the long way round). sgn(0) = 0.
+    """
+    return -leader_course_rate * sign(wrap_to_pi(relative_course_ - desired_relative_course_))
+
+
+@nb.njit(cache=True)
+def leader_course_rate_saturated(relative_course_, desired_relative_course_, leader_course_rate,
+                                 saturation_slope):
+    """Continuous relative-course rate (6.38): chi_1' = -w_1^0 sat(mu (chi_1 - chi_1^d)) [rad/s].
+
+    Course error wrapped to [-pi, pi) as in (6.36); |chi_1'| <= w_1^0.
+    """
+    e = wrap_to_pi(relative_course_ - desired_relative_course_)
+    return -leader_course_rate * sat(saturation_slope * e)
+
+
+@nb.njit(cache=True)
+def leader_heading_rate(relative_course_, desired_relative_course_, course_rate_gain_,
+                        leader_course_rate, saturation_slope, max_heading_rate):
+    """Leader heading rate u_1 = chi_1' / lambda_u (6.28) with chi_1' of (6.38), cut at w_max.
+
+    ``course_rate_gain_`` lambda_u of (6.31), floored at MIN_COURSE_RATE_GAIN (module
+    constant); |u_1| <= min(w_1^0 / lambda_u, w_max) [rad/s].
+    """
+    chi_rate = leader_course_rate_saturated(relative_course_, desired_relative_course_,
+                                            leader_course_rate, saturation_slope)
+    return saturate(chi_rate / max(course_rate_gain_, MIN_COURSE_RATE_GAIN), max_heading_rate)
+
+
+# --------------------------------------------------------------------------- followers (6.39)-(6.46)
+@nb.njit(cache=True)
+def follower_relative_motion(follower_airspeed, follower_heading, leader_airspeed, leader_heading):
+    """(v_i1 [m/s], chi_i [rad]) of (6.40) from the current velocities (module docstring)."""
+    tx = leader_airspeed * math.cos(leader_heading)
+    ty = leader_airspeed * math.sin(leader_heading)
+    return (relative_speed(follower_airspeed, follower_heading, tx, ty),
+            relative_course(follower_airspeed, follower_heading, tx, ty))
+
+
+@nb.njit(cache=True)
+def formation_course_rate(relative_x, relative_y, relative_course_, relative_speed_,
+                          formation_radius, rate_margin, gain):
+    """Follower relative-course rate (6.42) [rad/s].
+
+    chi_i' = [v_i1 + delta_w tanh(k_1 (x_i1 cos chi_i + y_i1 sin chi_i))] / r_c, with
+    (x_i1, y_i1) = follower minus leader [m] (6.39). Finite for r_c > 0.
+    """
+    s = relative_x * math.cos(relative_course_) + relative_y * math.sin(relative_course_)
+    return (relative_speed_ + rate_margin * math.tanh(gain * s)) / formation_radius
+
+
+@nb.njit(cache=True)
+def follower_heading_rate(course_rate, follower_airspeed, follower_heading, leader_airspeed,
+                          leader_heading, leader_heading_rate_):
+    """Heading rate (6.41) producing the relative-course rate ``course_rate`` [rad/s].
+
+    psi_i' = [v_i1 chi_i' + v_1 u_1 cos(chi_i - psi_1)] / (v_i cos(chi_i - psi_i)), evaluated
+    without chi_i through v_i1 cos(chi_i - psi_1) = v_i cos(psi_i - psi_1) - v_1 and
+    v_i1 cos(chi_i - psi_i) = v_i - v_1 cos(psi_i - psi_1):
+
+    psi_i' = [v_i1^2 chi_i' + v_1 u_1 (v_i cos d - v_1)] / (v_i (v_i - v_1 cos d)),
+    d = psi_i - psi_1. For v_i > v_1 (§6.3.2) the denominator is >= v_i (v_i - v_1) > 0; it is
+    floored at EPSILON otherwise (finite, then cut at w_max by the caller).
+    """
+    d = follower_heading - leader_heading
+    cd = math.cos(d)
+    vi = follower_airspeed
+    v1 = leader_airspeed
+    vi1_sq = vi * vi + v1 * v1 - 2.0 * vi * v1 * cd
+    den = max(vi * (vi - v1 * cd), EPSILON)
+    return (vi1_sq * course_rate + v1 * leader_heading_rate_ * (vi * cd - v1)) / den
+
+
+@nb.njit(cache=True)
+def saturated_follower_heading_rate(relative_x, relative_y, follower_airspeed, follower_heading,
+                                    leader_airspeed, leader_heading, leader_heading_rate_,
+                                    formation_radius, rate_margin, gain, max_heading_rate):
+    """Follower controller: chi_i' of (6.42) mapped by (6.41), cut at w_max [rad/s].
+
+    chi_i, v_i1 from the current headings (``follower_relative_motion``); u_1 is the leader's
+    applied heading rate.
+    """
+    vi1, chi = follower_relative_motion(follower_airspeed, follower_heading, leader_airspeed,
+                                        leader_heading)
+    chi_rate = formation_course_rate(relative_x, relative_y, chi, vi1, formation_radius,
+                                     rate_margin, gain)
+    return saturate(follower_heading_rate(chi_rate, follower_airspeed, follower_heading,
+                                          leader_airspeed, leader_heading, leader_heading_rate_),
+                    max_heading_rate)
+
+
+@nb.njit(cache=True)
+def formation_lyapunov(relative_x, relative_y, relative_course_, formation_radius):
+    """V = (x_i1 - r_c sin chi_i)^2 + (y_i1 + r_c cos chi_i)^2, eq. (6.46) [m^2].
+
+    The squared distance from the leader to the centre c_i (6.43) the follower turns about;
+    V = 0 on the circular orbit of radius r_c around the leader (counter-clockwise).
+    """
+    a = relative_x - formation_radius * math.sin(relative_course_)
+    b = relative_y + formation_radius * math.cos(relative_course_)
+    return a * a + b * b
+
+
+@nb.njit(cache=True)
+def formation_lyapunov_rate(relative_x, relative_y, relative_course_, rate_margin, gain):
+    """V' = -2 delta_w s tanh(k_1 s) <= 0, s = x_i1 cos chi_i + y_i1 sin chi_i (after (6.46))
+    [m^2/s]; the rate of V along the unsaturated closed loop (6.41)-(6.42)."""
+    s = relative_x * math.cos(relative_course_) + relative_y * math.sin(relative_course_)
+    return -2.0 * rate_margin * s * math.tanh(gain * s)
+
+
+leader_course_rate_sliding_u = nb.vectorize([_F8_3], cache=True)(leader_course_rate_sliding)
+leader_course_rate_saturated_u = nb.vectorize([_F8_4], cache=True)(leader_course_rate_saturated)
+leader_heading_rate_u = nb.vectorize([_F8_6], cache=True)(leader_heading_rate)
+formation_course_rate_u = nb.vectorize([_F8_7], cache=True)(formation_course_rate)
+follower_heading_rate_u = nb.vectorize([_F8_6], cache=True)(follower_heading_rate)
+saturated_follower_heading_rate_u = nb.vectorize([_F8_11], cache=True)(
+    saturated_follower_heading_rate)
+formation_lyapunov_u = nb.vectorize([_F8_4], cache=True)(formation_lyapunov)
+formation_lyapunov_rate_u = nb.vectorize([_F8_5], cache=True)(formation_lyapunov_rate)
