@@ -168,7 +168,7 @@ def test_on_orbit_leader_follower_decays_at_the_course_held_rate():
     # relative course held (Assumption 5.1), so r theta' = v_r(theta, v) with r = r_d.
     # Small error => Delta tau(t) ~ Delta tau(0) exp(-K_bar t) with K_bar the lap average
     # in time of the course-held gain; the thesis's (fixed-heading) K is 4.5 % slower here,
-    # so a 0.5 % tolerance tells the two apart (measured: 0.01 % off).
+    # so a 0.5 % tolerance tells the two apart (measured: 0.014 % off).
     tx, ty = T
     td = 2 * PI / 3
     table = temporal_phase_table(R_D, V0, tx, ty)
