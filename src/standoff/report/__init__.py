@@ -1,0 +1,1 @@
+"""Report layer: figures, output files, the HTML/Markdown report."""

@@ -1,0 +1,1 @@
+"""Scenarios layer: the thesis's scenarios as TOML data, validation, registry, claims."""

@@ -1,0 +1,204 @@
+"""Validated, frozen parameter types of the tracking closed loop (chapters 3-5).
+
+Each class maps one-to-one onto a section of a scenario file (see scenarios/data/*.toml);
+unknown keys are errors, every field states its unit. Thesis symbols in brackets.
+"""
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Vec2 = tuple[Finite, Finite]
+
+
+class Strict(BaseModel):
+    """Base of every parameter section: frozen, unknown keys rejected."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class UAVSpec(Strict):
+    """[uav] The vehicle and its input constraints (2.2)."""
+
+    airspeed: Positive                      # nominal airspeed v0 [m/s]
+    max_heading_rate: Positive              # w_max [rad/s]
+    min_airspeed: Positive | None = None    # v_min [m/s]; default v0 (constant airspeed)
+    max_airspeed: Positive | None = None    # v_max [m/s]; default v0
+    heading_rate_lag: NonNegative = 0.0     # k5 [1/s] of psi'' = k5 (psi'_c - psi'), §3.4.2; 0: ideal
+
+    @model_validator(mode="after")
+    def _airspeed_bounds(self):
+        lo = self.min_airspeed if self.min_airspeed is not None else self.airspeed
+        hi = self.max_airspeed if self.max_airspeed is not None else self.airspeed
+        if not lo <= self.airspeed <= hi:
+            raise ValueError(f"airspeed {self.airspeed} m/s must lie in [min_airspeed, max_airspeed]"
+                             f" = [{lo}, {hi}] m/s (2.2)")
+        return self
+
+    @property
+    def airspeed_range(self):
+        """(v_min, v_max) [m/s] with the defaults resolved."""
+        return (self.min_airspeed if self.min_airspeed is not None else self.airspeed,
+                self.max_airspeed if self.max_airspeed is not None else self.airspeed)
+
+
+class WorldSpec(Strict):
+    """[world] Target motion and wind; moving-target velocity T = target - wind (§2.2)."""
+
+    target_velocity: Vec2 = (0.0, 0.0)      # [m/s]
+    wind_velocity: Vec2 = (0.0, 0.0)        # (W_x, W_y) [m/s]
+
+    @property
+    def moving_target_velocity(self):
+        """(T_x, T_y) [m/s]."""
+        return (self.target_velocity[0] - self.wind_velocity[0],
+                self.target_velocity[1] - self.wind_velocity[1])
+
+
+class GuidanceSpec(Strict):
+    """[guidance] Guidance law (3.1) / (4.2)."""
+
+    standoff_radius: Positive               # r_d [m]
+
+
+class ControlSpec(Strict):
+    """[control] Heading-rate and airspeed laws."""
+
+    heading_law: Literal["saturated", "bang_bang", "smoothed"] = "saturated"  # (3.8)/(4.4)/(4.14)
+    gain: Positive = 0.2                    # k [1/s] of (3.8)
+    threat_radius: NonNegative = 0.0        # r_t [m], chapter 4; 0: no threat zone
+    boundary_layer: Positive = 0.1          # epsilon [rad] of (4.14)
+    airspeed_law: Literal["constant", "temporal_separation"] = "constant"     # -, (5.8)-(5.9)
+    airspeed_margin: NonNegative = 0.0      # Delta v [m/s] of (5.9)
+    control_rate_hz: Positive | None = None  # sample-and-hold rate of the laws [Hz]; None: every RK4 stage
+
+
+class EstimationSpec(Strict):
+    """[estimation] What the laws know of T: the truth, zero, or the observer (3.25)-(3.28)."""
+
+    mode: Literal["known", "zero", "observer"] = "known"
+    velocity_bound: Positive = 10.0         # T* [m/s] of (3.25)
+    position_gain: Positive = 0.5           # k3 = k4 [1/s] of (3.27)
+    adaptation_gain: Positive = 0.05        # gamma [1/(m s)] of (3.28)
+
+
+class NoiseSpec(Strict):
+    """[noise] Scenario-two measurement noise and velocity uncertainty (§3.4.2)."""
+
+    position_noise_std: NonNegative = 0.0   # std of the x_r, y_r measurement noise [m]
+    velocity_uncertainty: NonNegative = 0.0  # half-width a of dT ~ U(-a, a) per axis [m/s]
+    velocity_uncertainty_period: Positive = 1.0  # time between two draws of dT [s]
+
+
+class Interval(Strict):
+    """A time window [start, end) [s]."""
+
+    start: NonNegative
+    end: NonNegative
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if self.end <= self.start:
+            raise ValueError(f"end {self.end} s must be > start {self.start} s")
+        return self
+
+
+class NoiseBurst(Interval):
+    """Noise std multiplied by ``gain`` during [start, end)."""
+
+    gain: Positive = 10.0                   # [-]
+
+
+class UAVLoss(Strict):
+    """UAV ``uav`` (0-based) stops at ``time`` [s]; the chain re-links around it."""
+
+    uav: Annotated[int, Field(ge=0)]
+    time: NonNegative
+
+
+class FaultSpec(Strict):
+    """[faults] Injected faults (reliability)."""
+
+    dropout: Interval | None = None         # measurements held at their last value
+    noise_burst: NoiseBurst | None = None
+    uav_loss: UAVLoss | None = None
+
+
+class InitialUAV(Strict):
+    """[[uavs]] Initial state of one UAV, relative to the target."""
+
+    position: Vec2                          # (x_r, y_r) [m]
+    heading: Finite | Literal["aligned"] = "aligned"  # psi0 [rad]; "aligned": chi = chi_d, (5.3)
+
+
+class TrackingConfig(Strict):
+    """Everything the tracking closed loop needs, chapters 3-5."""
+
+    kind: Literal["tracking"] = "tracking"
+    uav: UAVSpec
+    world: WorldSpec = WorldSpec()
+    guidance: GuidanceSpec
+    control: ControlSpec = ControlSpec()
+    estimation: EstimationSpec = EstimationSpec()
+    noise: NoiseSpec = NoiseSpec()
+    faults: FaultSpec = FaultSpec()
+    uavs: list[InitialUAV] = Field(min_length=1)
+    n_uavs: Annotated[int, Field(ge=1, le=1000)] | None = None  # evenly spread starts when != len(uavs)
+    duration: Positive                      # [s]
+    dt: Positive = 0.01                     # RK4 step [s]
+    record_rate_hz: Positive | None = None  # recording rate [Hz]; None: every step
+    seed: Annotated[int, Field(ge=0)] = 0
+
+    @field_validator("dt")
+    @classmethod
+    def _dt_small(cls, v):
+        if v > 1.0:
+            raise ValueError(f"{v} s is not <= 1 s (RK4 step)")
+        return v
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        if self.duration / self.dt > 5e7:
+            raise ValueError(f"duration / dt = {self.duration / self.dt:.3g} steps is not <= 5e7")
+        if self.control.airspeed_law == "temporal_separation" and self.control.airspeed_margin <= 0:
+            raise ValueError("control.airspeed_margin must be > 0 with airspeed_law = "
+                             "'temporal_separation' (Delta v of (5.9))")
+        if self.faults.uav_loss is not None and self.faults.uav_loss.uav >= self.uav_count:
+            raise ValueError(f"faults.uav_loss.uav = {self.faults.uav_loss.uav} is not < the "
+                             f"number of UAVs {self.uav_count}")
+        return self
+
+    @property
+    def uav_count(self):
+        """Number of UAVs N."""
+        return self.n_uavs if self.n_uavs is not None else len(self.uavs)
+
+    @property
+    def n_steps(self):
+        """Number of RK4 steps."""
+        return int(round(self.duration / self.dt))
+
+    @property
+    def record_every(self):
+        """Steps between two recorded samples (>= 1)."""
+        if self.record_rate_hz is None:
+            return 1
+        return max(1, int(round(1.0 / (self.record_rate_hz * self.dt))))
+
+    @property
+    def hold_steps(self):
+        """Steps between two samples of the laws; 0: laws at every RK4 stage."""
+        if self.control.control_rate_hz is None:
+            return 0
+        return max(1, int(round(1.0 / (self.control.control_rate_hz * self.dt))))
+
+    @property
+    def desired_separation(self):
+        """tau_d = 2 pi / N [rad] for the temporal-separation law, 0 otherwise."""
+        if self.control.airspeed_law != "temporal_separation":
+            return 0.0
+        return 2.0 * math.pi / self.uav_count

@@ -1,0 +1,607 @@
+"""Compiled closed loop of target tracking: chapters 3 (standoff), 4 (adversarial), 5 (cooperative).
+
+One kernel serves the three chapters: N UAVs track one target moving with the moving-target
+velocity T (target velocity minus wind, §2.2) in relative coordinates, each with
+
+- a heading-rate law: eq. (3.8) (``HEADING_SATURATED``), eq. (4.4) (``HEADING_BANG_BANG``)
+  or eq. (4.14) (``HEADING_SMOOTHED``);
+- an airspeed law: constant v0, or the temporal-separation laws (5.8)-(5.9) (``AIRSPEED_TEMPORAL``),
+  UAV 0 being the leader and UAV i following UAV i-1 (a lost UAV is skipped: the chain re-links);
+- optionally the bounded adaptive observer (3.25)-(3.28) providing T_hat to the laws;
+- optionally the heading-rate lag psi'' = k5 (psi'_c - psi') of §3.4.2;
+- optional measurement noise on (x_r, y_r), a bounded time-varying uncertainty dT on T, and
+  sensor dropouts (the last measurement is held).
+
+Fixed-step RK4; the laws are evaluated at every RK4 stage (the continuous-time closed loop of
+the thesis's analysis) or, with ``hold_steps`` > 0, sampled every ``hold_steps`` steps and held
+(zero-order hold). Runs are independent (``prange`` over the leading run axis) and every random
+draw is made inside the run from its own seed, so a run does not depend on its batch.
+
+Array layout (named indices below, never bare numbers):
+state (B, N, S_COUNT), params (B, P_COUNT), tau tables (B, n_table), records
+(T, B, N, R_COUNT), metrics (B, N, M_COUNT).
+"""
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ..analysis.tracking import course_error_decay_rate
+from ..control.airspeed import follower_airspeed
+from ..control.bang_bang import bang_bang_heading_rate, smoothed_heading_rate
+from ..control.heading_rate import saturated_heading_rate
+from ..estimators.target_velocity import bounded_estimate, observer_rates
+from ..guidance.adversarial import threat_angle
+from ..guidance.standoff import course_error, desired_course, desired_course_rate, desired_course_u
+from ..guidance.temporal_phase import (orbit_desired_heading_u, separation_error, temporal_phase,
+                                      temporal_phase_table)
+from ..models.kinematics import constrain_inputs, course_rate_gain, relative_course, relative_speed
+from ..numerics import wrap_to_pi
+from .result import STATUS_OK, Signal, SimulationResult
+from .rk4 import all_finite, rk4_stage, rk4_update
+
+# --- state components, per UAV ---------------------------------------------------------------
+S_X = 0          # relative position x_r [m]
+S_Y = 1          # relative position y_r [m]
+S_PSI = 2        # heading psi [rad] (integrated unwrapped; wrapped where used)
+S_PSI_RATE = 3   # heading rate psi' [rad/s], a state only with the lag of §3.4.2
+S_XHAT = 4       # observer relative position x_hat [m], eq. (3.27)
+S_YHAT = 5       # observer relative position y_hat [m]
+S_PHIX = 6       # observer parameter phi_x_hat [-], eq. (3.26)
+S_PHIY = 7       # observer parameter phi_y_hat [-]
+S_TGTX = 8       # target inertial position x_t [m] (for inertial-frame figures)
+S_TGTY = 9       # target inertial position y_t [m]
+S_COUNT = 10
+
+# --- parameters, per run --------------------------------------------------------------------
+P_AIRSPEED = 0            # nominal airspeed v0 [m/s]
+P_MIN_AIRSPEED = 1        # v_min [m/s], (2.2)
+P_MAX_AIRSPEED = 2        # v_max [m/s], (2.2)
+P_MAX_HEADING_RATE = 3    # w_max [rad/s], (2.2)
+P_STANDOFF_RADIUS = 4     # r_d [m]
+P_GAIN = 5                # k [1/s] of (3.8)
+P_TX = 6                  # true nominal moving-target velocity T_x [m/s]
+P_TY = 7                  # T_y [m/s]
+P_WIND_X = 8              # wind W_x [m/s] (moves the target's inertial position only)
+P_WIND_Y = 9              # W_y [m/s]
+P_TX_ASSUMED = 10         # T_x the laws use when there is no observer [m/s]
+P_TY_ASSUMED = 11         # T_y [m/s]
+P_OBSERVER = 12           # 1: laws use the observer's T_hat, 0: the assumed T
+P_K3 = 13                 # observer gain k3 [1/s], (3.27)
+P_K4 = 14                 # observer gain k4 [1/s]
+P_GAMMA = 15              # observer adaptation gain gamma, (3.28)
+P_TSTAR = 16              # observer bound T* [m/s], (3.25)
+P_LAG = 17                # heading-rate lag gain k5 [1/s]; 0: no lag
+P_POSITION_NOISE = 18     # std of the relative-position measurement noise [m]
+P_VELOCITY_UNCERTAINTY = 19   # half-width of the uniform uncertainty dT [m/s]
+P_UNCERTAINTY_STEPS = 20  # steps between two draws of dT
+P_HEADING_LAW = 21        # HEADING_* below
+P_THREAT_RADIUS = 22      # r_t [m], chapter 4
+P_BOUNDARY_LAYER = 23     # epsilon [rad] of (4.14)
+P_AIRSPEED_LAW = 24       # AIRSPEED_* below
+P_AIRSPEED_MARGIN = 25    # Delta v [m/s], (5.9)
+P_SEPARATION = 26         # desired temporal separation tau_d [rad], (5.6)
+P_HOLD_STEPS = 27         # 0: laws at every RK4 stage; m > 0: sampled every m steps, held
+P_DECAY_RATE = 28         # k2 of Lemma 3.3 used by the M_DECAY_RATIO metric [1/s]; 0: off
+P_DROPOUT_START = 29      # sensor dropout start [s] (measurement held); < 0: none
+P_DROPOUT_END = 30        # sensor dropout end [s]
+P_NOISE_BURST_START = 31  # noise burst start [s]; < 0: none
+P_NOISE_BURST_END = 32    # noise burst end [s]
+P_NOISE_BURST_GAIN = 33   # noise std multiplier during the burst [-]
+P_LOSS_UAV = 34           # index of a UAV lost mid-run; < 0: none
+P_LOSS_TIME = 35          # time of the loss [s]
+P_COUNT = 36
+
+HEADING_SATURATED = 0     # eq. (3.8)
+HEADING_BANG_BANG = 1     # eq. (4.4)
+HEADING_SMOOTHED = 2      # eq. (4.14)
+AIRSPEED_CONSTANT = 0     # v = v0
+AIRSPEED_TEMPORAL = 1     # eqs. (5.8)-(5.9)
+
+# --- recorded signals, per UAV -----------------------------------------------------------------
+R_X, R_Y, R_PSI, R_HEADING_RATE, R_AIRSPEED, R_DISTANCE, R_COURSE_ERROR = 0, 1, 2, 3, 4, 5, 6
+R_THAT_X, R_THAT_Y, R_T_X, R_T_Y, R_TGT_X, R_TGT_Y = 7, 8, 9, 10, 11, 12
+R_CLOCK_ANGLE, R_TEMPORAL_PHASE, R_SEPARATION_ERROR, R_SPATIAL_ERROR = 13, 14, 15, 16
+R_THREAT_ANGLE, R_HEADING_ERROR, R_ACTIVE, R_HEADING_RATE_COMMAND = 17, 18, 19, 20
+R_COUNT = 21
+
+# --- streaming metrics, per UAV, over every step -----------------------------------------------
+M_LATE_DISTANCE_ERROR = 0   # sum of |r - r_d| over the last 20 % of steps [m]
+M_LATE_STEPS = 1            # number of those steps
+M_LAST_OUTSIDE = 2          # last time with |r - r_d| > 5 % r_d [s]; -1: never
+M_SATURATED_STEPS = 3       # steps with |u| = w_max
+M_MIN_DISTANCE = 4          # [m]
+M_MAX_DISTANCE = 5          # [m]
+M_EXPOSURE_TIME = 6         # time with r < r_t [s]
+M_ENTRIES = 7               # entries into the threat zone (r_t crossed inwards)
+M_EXITS = 8                 # exits from the threat zone
+M_LATE_SEPARATION_ERROR = 9     # sum of |Delta tau_i| over the last 20 % [rad]
+M_LATE_SPATIAL_ERROR = 10       # sum of |Delta theta_i| over the last 20 % [rad]
+M_MIN_AIRSPEED = 11         # [m/s]
+M_MAX_AIRSPEED = 12         # [m/s]
+M_DECAY_RATIO = 13          # max_t |tan(chi_e/2)| e^{k2 t} / |tan(chi_e0/2)|, Lemma 3.3 (<= 1)
+M_FINAL_DISTANCE_ERROR = 14     # |r - r_d| at the end [m]
+M_FINAL_COURSE_ERROR = 15       # |chi_e| at the end [rad]
+M_STEPS = 16                # steps simulated
+M_COUNT = 17
+
+_TWO_PI = 2.0 * math.pi
+
+
+@nb.njit(cache=True)
+def _uav_active(p, i, t):
+    """False once UAV i is lost (fault injection); a lost UAV keeps its last state."""
+    return not (p[P_LOSS_UAV] == i and t >= p[P_LOSS_TIME])
+
+
+@nb.njit(cache=True)
+def _ahead(p, i, t):
+    """Index of the nearest active UAV ahead of i in the leader-follower chain; -1 for a leader."""
+    j = i - 1
+    while j >= 0 and not _uav_active(p, j, t):
+        j -= 1
+    return j
+
+
+@nb.njit(cache=True)
+def _assumed_velocity(p, s):
+    """(T_x, T_y) the laws use: the observer's bounded estimate (3.26) or the assumed T."""
+    if p[P_OBSERVER] > 0.5:
+        return (bounded_estimate(s[S_PHIX], p[P_TSTAR]), bounded_estimate(s[S_PHIY], p[P_TSTAR]))
+    return p[P_TX_ASSUMED], p[P_TY_ASSUMED]
+
+
+@nb.njit(cache=True)
+def _commands(state, meas, p, table, t, v_out, u_out):
+    """Evaluate the laws for every UAV: airspeed (5.8)-(5.9) then heading rate (3.8)/(4.4)/(4.14).
+
+    ``meas`` (N, 2) holds the measured relative positions the laws see.
+    Writes the commanded airspeed ``v_out`` and heading rate ``u_out`` (before (2.2)).
+    """
+    n = state.shape[0]
+    v0 = p[P_AIRSPEED]
+    rd = p[P_STANDOFF_RADIUS]
+    for i in range(n):
+        v_out[i] = v0
+        if p[P_AIRSPEED_LAW] == AIRSPEED_TEMPORAL:
+            j = _ahead(p, i, t)
+            if j >= 0:
+                tau_j = temporal_phase(math.atan2(meas[j, 1], meas[j, 0]), table)
+                tau_i = temporal_phase(math.atan2(meas[i, 1], meas[i, 0]), table)
+                dtau = separation_error(tau_j, tau_i, p[P_SEPARATION])
+                v_out[i] = follower_airspeed(v0, p[P_AIRSPEED_MARGIN], dtau,
+                                             math.hypot(meas[j, 0], meas[j, 1]),
+                                             math.hypot(meas[i, 0], meas[i, 1]), rd)
+    for i in range(n):
+        xr, yr = meas[i, 0], meas[i, 1]
+        psi = state[i, S_PSI]
+        law = p[P_HEADING_LAW]
+        if law == HEADING_SATURATED:
+            tx, ty = _assumed_velocity(p, state[i])
+            v = v_out[i]
+            vr = relative_speed(v, psi, tx, ty)
+            chi = relative_course(v, psi, tx, ty)
+            chi_e = course_error(chi, desired_course(xr, yr, chi, rd))
+            chi_d_rate = desired_course_rate(math.hypot(xr, yr), vr, chi_e, rd)
+            u_out[i] = saturated_heading_rate(chi_e, chi_d_rate, course_rate_gain(v, psi, tx, ty),
+                                              p[P_GAIN], p[P_MAX_HEADING_RATE])
+        else:
+            psi_w = wrap_to_pi(psi)
+            gamma = threat_angle(xr, yr, psi_w)
+            psi_d = desired_course(xr, yr, psi_w, rd)
+            r = math.hypot(xr, yr)
+            if law == HEADING_BANG_BANG:
+                u_out[i] = bang_bang_heading_rate(gamma, r, psi_w, psi_d, p[P_THREAT_RADIUS],
+                                                  p[P_MAX_HEADING_RATE])
+            else:
+                u_out[i] = smoothed_heading_rate(gamma, r, psi_w, psi_d, v_out[i], rd,
+                                                 p[P_THREAT_RADIUS], p[P_MAX_HEADING_RATE],
+                                                 p[P_BOUNDARY_LAYER])
+
+
+@nb.njit(cache=True)
+def _rates(state, meas, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, out):
+    """d state / dt of every UAV: (2.5), the lag of §3.4.2, the observer (3.27)-(3.28).
+
+    The commanded (v, u) pass through the input constraints (2.2) here, the one place where
+    they act. A lost UAV is frozen (zero rates).
+    """
+    for i in range(state.shape[0]):
+        for c in range(S_COUNT):
+            out[i, c] = 0.0
+        if not _uav_active(p, i, t):
+            continue
+        v, u = constrain_inputs(v_cmd[i], u_cmd[i], p[P_MIN_AIRSPEED], p[P_MAX_AIRSPEED],
+                                p[P_MAX_HEADING_RATE])
+        psi = state[i, S_PSI]
+        out[i, S_X] = v * math.cos(psi) - ttrue_x
+        out[i, S_Y] = v * math.sin(psi) - ttrue_y
+        if p[P_LAG] > 0.0:
+            out[i, S_PSI] = state[i, S_PSI_RATE]
+            out[i, S_PSI_RATE] = p[P_LAG] * (u - state[i, S_PSI_RATE])
+        else:
+            out[i, S_PSI] = u
+        if p[P_OBSERVER] > 0.5:
+            dx, dy, dpx, dpy = observer_rates(v, psi, meas[i, 0], meas[i, 1], state[i, S_XHAT],
+                                              state[i, S_YHAT], state[i, S_PHIX], state[i, S_PHIY],
+                                              p[P_K3], p[P_K4], p[P_GAMMA], p[P_TSTAR])
+            out[i, S_XHAT] = dx
+            out[i, S_YHAT] = dy
+            out[i, S_PHIX] = dpx
+            out[i, S_PHIY] = dpy
+        out[i, S_TGTX] = ttrue_x + p[P_WIND_X]
+        out[i, S_TGTY] = ttrue_y + p[P_WIND_Y]
+
+
+@nb.njit(cache=True)
+def _closed_loop(state, meas, noise, p, table, t, ttrue_x, ttrue_y, hold, v_cmd, u_cmd, out):
+    """One RK4 stage: measure (noise held over the step), evaluate the laws unless held, rates."""
+    if not hold:
+        for i in range(state.shape[0]):
+            meas[i, 0] = state[i, S_X] + noise[i, 0]
+            meas[i, 1] = state[i, S_Y] + noise[i, 1]
+        _commands(state, meas, p, table, t, v_cmd, u_cmd)
+    _rates(state, meas, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, out)
+
+
+@nb.njit(cache=True)
+def _record(state, meas, v_cmd, u_cmd, p, table, t, ttrue_x, ttrue_y, out):
+    """Recorded signals of every UAV at time t (``out`` is (N, R_COUNT))."""
+    n = state.shape[0]
+    rd = p[P_STANDOFF_RADIUS]
+    for i in range(n):
+        s = state[i]
+        v, u = constrain_inputs(v_cmd[i], u_cmd[i], p[P_MIN_AIRSPEED], p[P_MAX_AIRSPEED],
+                                p[P_MAX_HEADING_RATE])
+        if p[P_LAG] > 0.0:
+            u = s[S_PSI_RATE]
+        psi = wrap_to_pi(s[S_PSI])
+        tx, ty = _assumed_velocity(p, s)
+        chi = relative_course(v, psi, ttrue_x, ttrue_y)
+        theta = math.atan2(s[S_Y], s[S_X])
+        out[i, R_X] = s[S_X]
+        out[i, R_Y] = s[S_Y]
+        out[i, R_PSI] = psi
+        out[i, R_HEADING_RATE] = u
+        out[i, R_HEADING_RATE_COMMAND] = u_cmd[i]
+        out[i, R_AIRSPEED] = v
+        out[i, R_DISTANCE] = math.hypot(s[S_X], s[S_Y])
+        out[i, R_COURSE_ERROR] = course_error(chi, desired_course(s[S_X], s[S_Y], chi, rd))
+        out[i, R_THAT_X] = tx
+        out[i, R_THAT_Y] = ty
+        out[i, R_T_X] = ttrue_x
+        out[i, R_T_Y] = ttrue_y
+        out[i, R_TGT_X] = s[S_TGTX]
+        out[i, R_TGT_Y] = s[S_TGTY]
+        out[i, R_CLOCK_ANGLE] = theta
+        out[i, R_TEMPORAL_PHASE] = temporal_phase(theta, table) if table.shape[0] > 1 else theta
+        out[i, R_SEPARATION_ERROR] = 0.0
+        out[i, R_SPATIAL_ERROR] = 0.0
+        out[i, R_THREAT_ANGLE] = threat_angle(s[S_X], s[S_Y], psi)
+        out[i, R_HEADING_ERROR] = wrap_to_pi(psi - desired_course(s[S_X], s[S_Y], psi, rd))
+        out[i, R_ACTIVE] = 1.0 if _uav_active(p, i, t) else 0.0
+    for i in range(n):
+        j = _ahead(p, i, t)
+        if j >= 0 and p[P_SEPARATION] != 0.0:
+            out[i, R_SEPARATION_ERROR] = separation_error(out[j, R_TEMPORAL_PHASE],
+                                                          out[i, R_TEMPORAL_PHASE], p[P_SEPARATION])
+            out[i, R_SPATIAL_ERROR] = separation_error(out[j, R_CLOCK_ANGLE],
+                                                       out[i, R_CLOCK_ANGLE], p[P_SEPARATION])
+
+
+@nb.njit(cache=True)
+def _update_metrics(sig, p, t, dt, late, chi_e0, m):
+    """Fold the signals of one step into the streaming metrics (``m`` is (N, M_COUNT))."""
+    rd = p[P_STANDOFF_RADIUS]
+    rt = p[P_THREAT_RADIUS]
+    for i in range(sig.shape[0]):
+        if sig[i, R_ACTIVE] < 0.5:
+            continue
+        r = sig[i, R_DISTANCE]
+        err = abs(r - rd)
+        m[i, M_STEPS] += 1.0
+        if late:
+            m[i, M_LATE_DISTANCE_ERROR] += err
+            m[i, M_LATE_STEPS] += 1.0
+            m[i, M_LATE_SEPARATION_ERROR] += abs(sig[i, R_SEPARATION_ERROR])
+            m[i, M_LATE_SPATIAL_ERROR] += abs(sig[i, R_SPATIAL_ERROR])
+        if err > 0.05 * rd:
+            m[i, M_LAST_OUTSIDE] = t
+        if abs(sig[i, R_HEADING_RATE]) >= p[P_MAX_HEADING_RATE] * (1.0 - 1e-12):
+            m[i, M_SATURATED_STEPS] += 1.0
+        m[i, M_MIN_DISTANCE] = min(m[i, M_MIN_DISTANCE], r)
+        m[i, M_MAX_DISTANCE] = max(m[i, M_MAX_DISTANCE], r)
+        if rt > 0.0 and r < rt:
+            m[i, M_EXPOSURE_TIME] += dt
+        m[i, M_MIN_AIRSPEED] = min(m[i, M_MIN_AIRSPEED], sig[i, R_AIRSPEED])
+        m[i, M_MAX_AIRSPEED] = max(m[i, M_MAX_AIRSPEED], sig[i, R_AIRSPEED])
+        k2 = p[P_DECAY_RATE]
+        den = abs(math.tan(0.5 * chi_e0[i]))
+        if k2 > 0.0 and den > 0.0:
+            ratio = abs(math.tan(0.5 * sig[i, R_COURSE_ERROR])) * math.exp(k2 * t) / den
+            m[i, M_DECAY_RATIO] = max(m[i, M_DECAY_RATIO], ratio)
+        m[i, M_FINAL_DISTANCE_ERROR] = err
+        m[i, M_FINAL_COURSE_ERROR] = abs(sig[i, R_COURSE_ERROR])
+
+
+@nb.njit(cache=True)
+def _count_crossings(prev_r, sig, p, m):
+    """Threat-zone entries and exits between two consecutive steps."""
+    rt = p[P_THREAT_RADIUS]
+    for i in range(sig.shape[0]):
+        r = sig[i, R_DISTANCE]
+        if rt > 0.0:
+            if prev_r[i] >= rt and r < rt:
+                m[i, M_ENTRIES] += 1.0
+            elif prev_r[i] < rt and r >= rt:
+                m[i, M_EXITS] += 1.0
+        prev_r[i] = r
+
+
+@nb.njit(cache=True)
+def _draw_noise(p, t, noise):
+    """Measurement noise of one step, seeded per run: N(0, sigma^2) per axis (burst: x gain)."""
+    sigma = p[P_POSITION_NOISE]
+    if p[P_NOISE_BURST_START] >= 0.0 and p[P_NOISE_BURST_START] <= t < p[P_NOISE_BURST_END]:
+        sigma *= p[P_NOISE_BURST_GAIN]
+    for i in range(noise.shape[0]):
+        noise[i, 0] = np.random.normal(0.0, sigma) if sigma > 0.0 else 0.0
+        noise[i, 1] = np.random.normal(0.0, sigma) if sigma > 0.0 else 0.0
+
+
+@nb.njit(cache=True)
+def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail):
+    """Integrate one run in place; returns its exit status (0 ok, 1 non-finite)."""
+    n = state.shape[0]
+    np.random.seed(seed)
+    k1 = np.empty_like(state)
+    k2 = np.empty_like(state)
+    k3 = np.empty_like(state)
+    k4 = np.empty_like(state)
+    tmp = np.empty_like(state)
+    meas = np.empty((n, 2))
+    noise = np.zeros((n, 2))
+    v_cmd = np.empty(n)
+    u_cmd = np.empty(n)
+    sig = np.empty((n, R_COUNT))
+    prev_r = np.empty(n)
+    chi_e0 = np.empty(n)
+    dtx = 0.0
+    dty = 0.0
+    hold_steps = int(p[P_HOLD_STEPS])
+    unc_steps = max(int(p[P_UNCERTAINTY_STEPS]), 1)
+    late_start = int(math.ceil(0.8 * n_steps))
+    i_rec = 0
+    for step in range(n_steps + 1):
+        t = step * dt
+        if p[P_VELOCITY_UNCERTAINTY] > 0.0 and step % unc_steps == 0:
+            a = p[P_VELOCITY_UNCERTAINTY]
+            dtx = np.random.uniform(-a, a)
+            dty = np.random.uniform(-a, a)
+        tx = p[P_TX] + dtx
+        ty = p[P_TY] + dty
+        sample = hold_steps == 0 or step % hold_steps == 0
+        dropped = p[P_DROPOUT_START] >= 0.0 and p[P_DROPOUT_START] <= t < p[P_DROPOUT_END]
+        if sample and not dropped:
+            _draw_noise(p, t, noise)
+            for i in range(n):
+                meas[i, 0] = state[i, S_X] + noise[i, 0]
+                meas[i, 1] = state[i, S_Y] + noise[i, 1]
+        if sample:
+            _commands(state, meas, p, table, t, v_cmd, u_cmd)
+        _record(state, meas, v_cmd, u_cmd, p, table, t, tx, ty, sig)
+        if step == 0:
+            for i in range(n):
+                prev_r[i] = sig[i, R_DISTANCE]
+                chi_e0[i] = sig[i, R_COURSE_ERROR]
+        _count_crossings(prev_r, sig, p, m)
+        if step < n_steps:
+            _update_metrics(sig, p, t, dt, step >= late_start, chi_e0, m)
+        if record_every > 0 and step % record_every == 0 and i_rec < rec.shape[0]:
+            rec[i_rec] = sig
+            i_rec += 1
+        if step == n_steps:
+            break
+        # Between samples (hold) the laws and the measurement stay as they are; without hold,
+        # every stage re-measures (noise of this step) and re-evaluates the laws.
+        hold = hold_steps > 0 or dropped
+        _closed_loop(state, meas, noise, p, table, t, tx, ty, True, v_cmd, u_cmd, k1)
+        rk4_stage(state, k1, 0.5 * dt, tmp)
+        _closed_loop(tmp, meas, noise, p, table, t + 0.5 * dt, tx, ty, hold, v_cmd, u_cmd, k2)
+        rk4_stage(state, k2, 0.5 * dt, tmp)
+        _closed_loop(tmp, meas, noise, p, table, t + 0.5 * dt, tx, ty, hold, v_cmd, u_cmd, k3)
+        rk4_stage(state, k3, dt, tmp)
+        _closed_loop(tmp, meas, noise, p, table, t + dt, tx, ty, hold, v_cmd, u_cmd, k4)
+        rk4_update(state, k1, k2, k3, k4, dt)
+        if not all_finite(state):
+            fail[0] = t + dt
+            for i in range(n):
+                for c in range(S_COUNT):
+                    if not (state[i, c] - state[i, c] == 0.0):
+                        fail[1] = i
+                        return 1
+            return 1
+    return 0
+
+
+@nb.njit(cache=True, parallel=True)
+def simulate_tracking_batch(state, params, tables, seeds, dt, n_steps, record_every, rec,
+                            metrics, status, fail):
+    """Integrate B independent runs in parallel, in place.
+
+    state (B, N, S_COUNT) initial -> final; params (B, P_COUNT); tables (B, n_table);
+    seeds (B,) int64; rec (T_rec, B, N, R_COUNT); metrics (B, N, M_COUNT), initialised by the
+    caller; status (B,) int64; fail (B, 2): time [s] and UAV of a non-finite state.
+    """
+    for b in nb.prange(state.shape[0]):
+        status[b] = _simulate_run(state[b], params[b], tables[b], seeds[b], dt, n_steps,
+                                  record_every, rec[:, b], metrics[b], fail[b])
+
+
+# --- Python driver ---------------------------------------------------------------------------
+
+SIGNALS = {  # name: (record index, unit, description)
+    "x_r": (R_X, "m", "relative position x (UAV - target)"),
+    "y_r": (R_Y, "m", "relative position y"),
+    "heading": (R_PSI, "rad", "heading psi"),
+    "heading_rate": (R_HEADING_RATE, "rad/s", "applied heading rate u"),
+    "airspeed": (R_AIRSPEED, "m/s", "applied airspeed v"),
+    "distance": (R_DISTANCE, "m", "distance r to the target"),
+    "course_error": (R_COURSE_ERROR, "rad", "relative course error chi_e, eq. (3.4)"),
+    "velocity_estimate_x": (R_THAT_X, "m/s", "T_x used by the laws (estimate or assumed)"),
+    "velocity_estimate_y": (R_THAT_Y, "m/s", "T_y used by the laws"),
+    "velocity_x": (R_T_X, "m/s", "true moving-target velocity T_x"),
+    "velocity_y": (R_T_Y, "m/s", "true moving-target velocity T_y"),
+    "target_x": (R_TGT_X, "m", "target inertial position x"),
+    "target_y": (R_TGT_Y, "m", "target inertial position y"),
+    "clock_angle": (R_CLOCK_ANGLE, "rad", "clock angle theta"),
+    "temporal_phase": (R_TEMPORAL_PHASE, "rad", "temporal phase tau, eq. (5.4)"),
+    "separation_error": (R_SEPARATION_ERROR, "rad", "temporal separation error, eq. (5.6)"),
+    "spatial_error": (R_SPATIAL_ERROR, "rad", "spatial separation error Delta theta_i"),
+    "threat_angle": (R_THREAT_ANGLE, "rad", "angle gamma of Fig. 4.1"),
+    "heading_error": (R_HEADING_ERROR, "rad", "heading error psi_e, eq. (4.6)"),
+    "active": (R_ACTIVE, "-", "1 while the UAV is flying"),
+    "heading_rate_command": (R_HEADING_RATE_COMMAND, "rad/s", "commanded heading rate psi'_c of (3.8)"),
+}
+
+_HEADING_LAWS = {"saturated": HEADING_SATURATED, "bang_bang": HEADING_BANG_BANG,
+                 "smoothed": HEADING_SMOOTHED}
+_AIRSPEED_LAWS = {"constant": AIRSPEED_CONSTANT, "temporal_separation": AIRSPEED_TEMPORAL}
+
+
+def parameter_row(config):
+    """The kernel's parameter vector (P_COUNT,) of one run, from a ``TrackingConfig``."""
+    c = config
+    p = np.zeros(P_COUNT)
+    v_lo, v_hi = c.uav.airspeed_range
+    tx, ty = c.world.moving_target_velocity
+    p[P_AIRSPEED], p[P_MIN_AIRSPEED], p[P_MAX_AIRSPEED] = c.uav.airspeed, v_lo, v_hi
+    p[P_MAX_HEADING_RATE] = c.uav.max_heading_rate
+    p[P_STANDOFF_RADIUS] = c.guidance.standoff_radius
+    p[P_GAIN] = c.control.gain
+    p[P_TX], p[P_TY] = tx, ty
+    p[P_WIND_X], p[P_WIND_Y] = c.world.wind_velocity
+    if c.estimation.mode == "known":
+        p[P_TX_ASSUMED], p[P_TY_ASSUMED] = tx, ty
+    p[P_OBSERVER] = 1.0 if c.estimation.mode == "observer" else 0.0
+    p[P_K3] = p[P_K4] = c.estimation.position_gain
+    p[P_GAMMA] = c.estimation.adaptation_gain
+    p[P_TSTAR] = c.estimation.velocity_bound
+    p[P_LAG] = c.uav.heading_rate_lag
+    p[P_POSITION_NOISE] = c.noise.position_noise_std
+    p[P_VELOCITY_UNCERTAINTY] = c.noise.velocity_uncertainty
+    p[P_UNCERTAINTY_STEPS] = max(1, int(round(c.noise.velocity_uncertainty_period / c.dt)))
+    p[P_HEADING_LAW] = _HEADING_LAWS[c.control.heading_law]
+    p[P_THREAT_RADIUS] = c.control.threat_radius
+    p[P_BOUNDARY_LAYER] = c.control.boundary_layer
+    p[P_AIRSPEED_LAW] = _AIRSPEED_LAWS[c.control.airspeed_law]
+    p[P_AIRSPEED_MARGIN] = c.control.airspeed_margin
+    p[P_SEPARATION] = c.desired_separation
+    p[P_HOLD_STEPS] = c.hold_steps
+    speed = math.hypot(tx, ty)
+    if c.control.heading_law == "saturated" and speed < c.uav.airspeed:
+        p[P_DECAY_RATE] = course_error_decay_rate(c.control.gain, c.uav.airspeed, speed,
+                                                  c.guidance.standoff_radius)
+    f = c.faults
+    p[P_DROPOUT_START], p[P_DROPOUT_END] = (f.dropout.start, f.dropout.end) if f.dropout else (-1, -1)
+    if f.noise_burst:
+        p[P_NOISE_BURST_START], p[P_NOISE_BURST_END] = f.noise_burst.start, f.noise_burst.end
+        p[P_NOISE_BURST_GAIN] = f.noise_burst.gain
+    else:
+        p[P_NOISE_BURST_START] = p[P_NOISE_BURST_END] = -1.0
+    p[P_LOSS_UAV], p[P_LOSS_TIME] = (f.uav_loss.uav, f.uav_loss.time) if f.uav_loss else (-1, 0)
+    return p
+
+
+def aligned_heading(x_r, y_r, airspeed, standoff_radius, tx, ty):
+    """Heading psi0 whose relative course equals chi_d of (3.1), by (5.3) [rad] (broadcasts)."""
+    chi_d = desired_course_u(np.asarray(x_r, float), np.asarray(y_r, float), 0.0, standoff_radius)
+    return orbit_desired_heading_u(chi_d, airspeed, tx, ty)
+
+
+def initial_poses(config):
+    """(N, 3) initial (x_r, y_r, psi) of the scenario's UAVs.
+
+    With ``n_uavs`` != len(uavs), N starts are spread evenly on the circle through the first
+    UAV's start (clock angles theta_0 - 2 pi k / N: followers behind the leader, since the
+    orbit of (3.1) is flown counter-clockwise), headings aligned by (5.3).
+    """
+    c = config
+    tx, ty = c.world.moving_target_velocity
+    v0, rd = c.uav.airspeed, c.guidance.standoff_radius
+    if c.uav_count == len(c.uavs):
+        xy = np.array([u.position for u in c.uavs], dtype=float)
+        heads = [u.heading for u in c.uavs]
+    else:
+        x0, y0 = c.uavs[0].position
+        r0, th0 = math.hypot(x0, y0), math.atan2(y0, x0)
+        th = th0 - 2.0 * math.pi * np.arange(c.uav_count) / c.uav_count
+        xy = np.column_stack([r0 * np.cos(th), r0 * np.sin(th)])
+        heads = ["aligned"] * c.uav_count
+    aligned = aligned_heading(xy[:, 0], xy[:, 1], v0, rd, tx, ty)
+    psi = np.array([aligned[i] if h == "aligned" else h for i, h in enumerate(heads)], dtype=float)
+    return np.column_stack([xy, psi])
+
+
+def run_seeds(seed, n_runs):
+    """Per-run seeds (n_runs,) spawned from the scenario seed; run b's seed does not depend on
+    how many runs share its batch."""
+    children = np.random.SeedSequence(seed).spawn(n_runs)
+    return np.array([s.generate_state(1, dtype=np.uint32)[0] for s in children], dtype=np.int64)
+
+
+def simulate_tracking(config, poses=None, params=None, record=True, seeds=None):
+    """Simulate a tracking scenario, one run or a batch; returns a ``SimulationResult``.
+
+    Parameters
+    ----------
+    config : TrackingConfig
+    poses : (B, N, 3) initial (x_r [m], y_r [m], psi [rad]) per run; default the scenario's
+        own starts as one run.
+    params : (B, P_COUNT) parameter rows, default ``parameter_row(config)`` for every run
+        (campaigns vary T, w_max, ... per run by editing columns).
+    record : record signals every ``config.record_every`` steps (False: metrics and final
+        state only, memory O(B N)).
+    seeds : (B,) run seeds; default ``run_seeds(config.seed, B)``.
+    """
+    if poses is None:
+        poses = initial_poses(config)[None]
+    poses = np.asarray(poses, dtype=float)
+    n_runs, n_uav = poses.shape[0], poses.shape[1]
+    if params is None:
+        params = np.tile(parameter_row(config), (n_runs, 1))
+    params = np.ascontiguousarray(params, dtype=float)
+    state = np.zeros((n_runs, n_uav, S_COUNT))
+    state[:, :, S_X] = state[:, :, S_XHAT] = poses[:, :, 0]
+    state[:, :, S_Y] = state[:, :, S_YHAT] = poses[:, :, 1]
+    state[:, :, S_PSI] = poses[:, :, 2]
+    state[:, :, S_PSI_RATE] = 0.0
+    if config.control.airspeed_law == "temporal_separation":
+        tables = np.stack([temporal_phase_table(p[P_STANDOFF_RADIUS], p[P_AIRSPEED], p[P_TX], p[P_TY])
+                           for p in params])
+    else:
+        tables = np.zeros((n_runs, 1))
+    if seeds is None:
+        seeds = run_seeds(config.seed, n_runs)
+    n_steps, every = config.n_steps, config.record_every
+    n_rec = n_steps // every + 1 if record else 0
+    rec = np.zeros((n_rec, n_runs, n_uav, R_COUNT))
+    metrics = np.zeros((n_runs, n_uav, M_COUNT))
+    for k in (M_MIN_DISTANCE, M_MIN_AIRSPEED):
+        metrics[:, :, k] = np.inf
+    for k in (M_MAX_DISTANCE, M_MAX_AIRSPEED):
+        metrics[:, :, k] = -np.inf
+    metrics[:, :, M_LAST_OUTSIDE] = -1.0
+    status = np.zeros(n_runs, dtype=np.int64)
+    fail = np.full((n_runs, 2), np.nan)
+    simulate_tracking_batch(state, params, tables, np.asarray(seeds, dtype=np.int64), config.dt,
+                            n_steps, every if record else 0, rec, metrics, status, fail)
+    signals = {name: Signal(name, unit, rec[:, :, :, idx], desc)
+               for name, (idx, unit, desc) in SIGNALS.items()}
+    failure = [None if s == STATUS_OK else {"time_s": float(f[0]), "uav": int(f[1]),
+                                            "state": state[b, int(f[1])].tolist()}
+               for b, (s, f) in enumerate(zip(status, fail))]
+    return SimulationResult(t=np.arange(n_rec) * every * config.dt, signals=signals,
+                            metrics={"raw": metrics, "final_state": state}, status=status,
+                            dt=config.dt, duration=n_steps * config.dt, failure=failure)
