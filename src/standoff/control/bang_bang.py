@@ -1,0 +1,131 @@
+"""Bang-bang heading-rate controller (4.4) and its smoothed form (4.14), thesis chapter 4.
+
+Symbols (thesis -> code): gamma -> ``threat_angle`` [rad], r -> ``distance`` [m],
+psi -> ``heading`` [rad], psi_d -> ``desired_heading`` [rad] (guidance law (4.2),
+``guidance.adversarial.adversarial_desired_heading``), psi_e -> ``heading_error`` [rad],
+v0 -> ``airspeed`` [m/s], r_d -> ``standoff_radius`` [m], r_t -> ``threat_radius`` [m],
+w_max -> ``max_heading_rate`` [rad/s], epsilon -> ``boundary_layer`` [rad].
+
+How "psi_d - psi" is measured. (4.4) and (4.14) print the raw difference psi_d - psi. Both
+angles live in [-pi, pi), so the raw difference can be off by 2 pi (psi = 3.0, psi_d = -3.0:
+raw -6.0 says "turn right" the long way round, the short way is left). Here it is read as
+the wrapped heading error of (4.6):
+
+    psi_d - psi  :=  -psi_e,    psi_e = <psi - psi_d> in [-pi, pi)     (4.6)
+
+so sgn(psi_d - psi) = -sgn(psi_e): psi_e in (0, pi) -> u = -w_max, psi_e in [-pi, 0) ->
+u = +w_max, which is the case split of Lemma 4.1, (4.7)-(4.8). This equals the sign of
+<psi_d - psi> except at an error of exactly pi, where psi_e = -pi and the UAV turns left.
+
+Every law is a Numba scalar kernel with a broadcasting ufunc twin ``*_u``.
+"""
+
+import math
+
+import numba as nb
+
+from ..numerics import EPSILON, sat, sign, wrap_to_pi
+
+_F8_2 = "float64(float64,float64)"
+_F8_3 = "float64(float64,float64,float64)"
+_F8_6 = "float64(float64,float64,float64,float64,float64,float64)"
+_F8_9 = "float64(" + ",".join(["float64"] * 9) + ")"
+
+
+@nb.njit(cache=True)
+def heading_error(heading, desired_heading):
+    """Heading error (4.6): psi_e = <psi - psi_d> in [-pi, pi) [rad].
+
+    ``wrap_to_pi`` can round an argument one ulp below -pi (mod 2 pi) to +pi; that value is
+    mapped to -pi so the result is always in [-pi, pi) as (4.6) states.
+    """
+    psi_e = wrap_to_pi(heading - desired_heading)
+    if psi_e >= math.pi:
+        psi_e = -math.pi
+    return psi_e
+
+
+@nb.njit(cache=True)
+def tracking_feedforward_rate(distance, airspeed, standoff_radius):
+    """Heading rate that keeps psi = psi_d under (4.2): 4 v0 r_d^3 / (r_d^2 + r^2)^2 [rad/s].
+
+    The feed-forward term of (4.14) (times w_max there) and the desired rate (3.11) with
+    v_r = v0 (stationary target). It is 4 v0 / r_d at r = 0, v0 / r_d on the orbit r = r_d
+    and -> 0 far away; it never exceeds w_max when w_max >= 4 v0 / r_d (§4.3.2).
+    ``distance`` r >= 0 [m], ``airspeed`` v0 [m/s], ``standoff_radius`` r_d > 0 [m].
+    """
+    rd2 = standoff_radius * standoff_radius
+    q = rd2 + distance * distance
+    return 4.0 * airspeed * rd2 * standoff_radius / (q * q)
+
+
+@nb.njit(cache=True)
+def _away_from_threat(threat_angle_):
+    """True in the first case of (4.4)/(4.14), -pi <= gamma < 0 (gamma = pi counts as -pi)."""
+    return threat_angle_ < 0.0 or threat_angle_ >= math.pi
+
+
+@nb.njit(cache=True)
+def bang_bang_heading_rate(threat_angle_, distance, heading, desired_heading, threat_radius,
+                           max_heading_rate):
+    """Bang-bang heading-rate controller, eq. (4.4) [rad/s]:
+
+        u =  w_max                    if -pi <= gamma < 0
+             sgn(psi_d - psi) w_max   if 0 <= gamma < pi and r >= r_t
+             -w_max                   if 0 <= gamma < pi and r < r_t
+
+    gamma < 0 (target on the right): turn left, away from it; inside the threat zone with the
+    target on the left: turn right, away from it; otherwise steer at full rate toward psi_d.
+    psi_d - psi is the wrapped -psi_e of (4.6) (module docstring); sgn(0) = 0, so u = 0 when
+    the heading is exactly on psi_d. ``threat_angle_`` gamma in [-pi, pi]; gamma = pi (not in
+    the thesis's [-pi, pi)) is the same direction as -pi and is treated as -pi.
+    r = r_t exactly is in the second case. ``distance`` r [m], angles [rad],
+    ``threat_radius`` r_t [m], ``max_heading_rate`` w_max [rad/s].
+
+    Note for integrators: inside the zone (4.4) switches sign where gamma crosses +-pi (the
+    heading points straight away from the target); there it slides, with equivalent control
+    u = 0, along the radial line out of the zone, and a sampled loop chatters +-w_max there.
+    """
+    w_max = max_heading_rate
+    if _away_from_threat(threat_angle_):
+        return w_max
+    if distance >= threat_radius:
+        return -sign(heading_error(heading, desired_heading)) * w_max
+    return -w_max
+
+
+@nb.njit(cache=True)
+def smoothed_heading_rate(threat_angle_, distance, heading, desired_heading, airspeed,
+                          standoff_radius, threat_radius, max_heading_rate, boundary_layer):
+    """Boundary-layer approximation of (4.4) used in the simulations, eq. (4.14) [rad/s]:
+
+        u =  w_max                if -pi <= gamma < 0
+             w_max sat(g(psi, r)) if 0 <= gamma < pi and r >= r_t
+             -w_max               if 0 <= gamma < pi and r < r_t
+
+        g(psi, r) = sat((psi_d - psi) / eps) (1 + f) + f,   f = 4 v0 r_d^3 / ((r_d^2 + r^2)^2 w_max)
+
+    with the outer sat applied to g and the inner sat to the scaled heading error.
+    For |psi_e| >= eps the inner sat is +-1 and g = 1 + 2f >= 1 or g = -1: u equals (4.4).
+    With zero heading error g = f and u = w_max sat(f) = 4 v0 r_d^3 / (r_d^2 + r^2)^2, the
+    tracking rate (§4.4), whenever f <= 1 (always when w_max >= 4 v0 / r_d).
+    psi_d - psi is the wrapped -psi_e of (4.6) (module docstring); gamma = pi is treated as
+    -pi, as in ``bang_bang_heading_rate``. ``boundary_layer`` eps [rad] is floored at EPSILON
+    (eps -> 0 recovers (4.4) except at exactly zero error, where u is the feed-forward rate);
+    w_max is floored at EPSILON inside f. Units: r, r_d, r_t [m], v0 [m/s], w_max [rad/s].
+    """
+    w_max = max_heading_rate
+    if _away_from_threat(threat_angle_):
+        return w_max
+    if distance < threat_radius:
+        return -w_max
+    f = tracking_feedforward_rate(distance, airspeed, standoff_radius) / max(w_max, EPSILON)
+    e = -heading_error(heading, desired_heading) / max(boundary_layer, EPSILON)
+    g = sat(e) * (1.0 + f) + f
+    return w_max * sat(g)
+
+
+heading_error_u = nb.vectorize([_F8_2], cache=True)(heading_error)
+tracking_feedforward_rate_u = nb.vectorize([_F8_3], cache=True)(tracking_feedforward_rate)
+bang_bang_heading_rate_u = nb.vectorize([_F8_6], cache=True)(bang_bang_heading_rate)
+smoothed_heading_rate_u = nb.vectorize([_F8_9], cache=True)(smoothed_heading_rate)
