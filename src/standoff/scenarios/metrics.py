@@ -100,3 +100,103 @@ def metric_at(metrics, path):
         for idx in re.findall(r"\[(\d+)\]", m.group(2)):
             node = node[int(idx)]
     return node
+
+
+def _wrap(a):
+    return (np.asarray(a) + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def separation_decay_rate(t, errors, settle_time, low=1e-4, high=0.3):
+    """Measured exponential decay rate [1/s] of |Delta tau|(t): least-squares slope of its
+    logarithm over the samples after ``settle_time`` with low < error < high; None when fewer
+    than 20 samples qualify.
+
+    Fit it on the first follower (Delta tau_2): by (5.11) it decays alone, as exp(-int K_2 dt).
+    The later followers are driven by the one ahead; with equal gains A has a repeated
+    eigenvalue and Delta tau_3 ~ K t exp(-K t), whose log-slope -K + 1/t is slower.
+    """
+    e = np.abs(errors)
+    keep = (t >= settle_time) & (e > low) & (e < high)
+    if keep.sum() < 20:
+        return None
+    slope = np.polyfit(t[keep], np.log(e[keep]), 1)[0]
+    return float(-slope)
+
+
+@extend_metrics
+def _cooperative_metrics(sc, res, metrics):
+    """Chapter-5 keys: per-UAV final separation errors; scenario-wide maxima and the decay rate
+    of the temporal separation error measured against the prediction of (5.10)-(5.11)."""
+    if sc.kind != "tracking":
+        return
+    uavs = metrics["uavs"]
+    raw = res.metrics["raw"][0]
+    metrics["max_final_distance_error_m"] = max(u["final_distance_error_m"] for u in uavs)
+    metrics["max_final_abs_course_error_rad"] = max(u["final_abs_course_error_rad"] for u in uavs)
+    if sc.control.airspeed_law != "temporal_separation" or len(uavs) < 2:
+        return
+    for i, u in enumerate(uavs):
+        n_late = max(raw[i, tk.M_LATE_STEPS], 1.0)
+        u["final_temporal_separation_error_rad"] = _num(raw[i, tk.M_LATE_SEPARATION_ERROR] / n_late)
+        u["final_spatial_separation_error_rad"] = _num(raw[i, tk.M_LATE_SPATIAL_ERROR] / n_late)
+    followers = uavs[1:]
+    metrics["max_final_temporal_separation_error_rad"] = max(u["final_temporal_separation_error_rad"] for u in followers)
+    metrics["max_final_spatial_separation_error_rad"] = max(u["final_spatial_separation_error_rad"] for u in followers)
+    lo = min(u["airspeed_range_m_s"][0] for u in uavs)
+    hi = max(u["airspeed_range_m_s"][1] for u in uavs)
+    metrics["airspeed_range_m_s"] = [lo, hi]
+    metrics["airspeed_span_m_s"] = hi - lo
+    if res["separation_error"].shape[0] == 0:
+        return
+    dtau = res["separation_error"][:, 0, 1:]
+    dtheta = res["spatial_error"][:, 0, 1:]
+    metrics["max_temporal_minus_spatial_error_rad"] = float(np.max(np.abs(_wrap(dtau - dtheta))))
+    from ..analysis.separation import predicted_separation_rate
+
+    tx, ty = sc.world.moving_target_velocity
+    pred = predicted_separation_rate(sc.uav.airspeed, sc.control.airspeed_margin,
+                                     sc.guidance.standoff_radius, tx, ty)
+    settle = max((u["settle_time_s"] or res.duration) for u in uavs)
+    measured = separation_decay_rate(res.t, dtau[:, 0], settle)
+    metrics["measured_separation_rate_per_s"] = measured
+    metrics["predicted_separation_rate_per_s"] = pred.course_held_time_mean_gain
+    metrics["predicted_separation_rate_thesis_gain_per_s"] = pred.time_mean_gain
+    metrics["separation_rate_relative_error"] = (None if measured is None else
+                                                 abs(measured / pred.course_held_time_mean_gain - 1.0))
+
+
+@extend_metrics
+def _adversarial_metrics(sc, res, metrics):
+    """Chapter-4 keys: the initial set of Definition 4.2, gamma0, gamma_d(r0), r_s, exposure,
+    threat-zone crossings, first heading rate, and the exposure of the §4.3.3 arc from the
+    simulated entry state."""
+    if sc.kind != "tracking" or sc.control.threat_radius <= 0:
+        return
+    from ..analysis.exposure import arc_exposure_time
+    from ..guidance.adversarial import (classify_state, critical_threat_angle, min_turn_radius,
+                                        safe_radius, threat_angle)
+
+    v0, w, rt = sc.uav.airspeed, sc.uav.max_heading_rate, sc.control.threat_radius
+    rm = min_turn_radius(v0, w)
+    x0, y0, psi0 = (float(a) for a in res.metrics["initial_pose"][0, 0])
+    r0 = math.hypot(x0, y0)
+    g0 = threat_angle(x0, y0, psi0)
+    raw = res.metrics["raw"][0, 0]
+    metrics.update({
+        "r_s_m": safe_radius(rt, rm), "r_m_m": rm, "gamma0_rad": g0,
+        "gamma_d0_rad": critical_threat_angle(r0, rt, rm),
+        "initial_set": "C" + str(classify_state(r0, g0, rt, rm)),
+        "min_distance_m": _num(raw[tk.M_MIN_DISTANCE]),
+        "exposure_time_s": _num(raw[tk.M_EXPOSURE_TIME]),
+        "threat_zone_entries": int(raw[tk.M_ENTRIES]), "threat_zone_exits": int(raw[tk.M_EXITS]),
+    })
+    if res["heading_rate"].shape[0]:
+        metrics["initial_heading_rate_rad_s"] = float(res["heading_rate"][0, 0, 0])
+        r = res["distance"][:, 0, 0]
+        inside_ = np.nonzero(r < rt)[0]
+        if inside_.size:
+            k = inside_[0]
+            g_entry = float(res["threat_angle"][k - 1, 0, 0]) if k > 0 else g0
+            arc = arc_exposure_time(float(r[k - 1]) if k > 0 else r0, g_entry, v0, w, rt)
+            metrics["arc_exposure_time_s"] = arc
+            metrics["exposure_minus_arc_s"] = abs(metrics["exposure_time_s"] - arc)

@@ -603,5 +603,5 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None):
                                             "state": state[b, int(f[1])].tolist()}
                for b, (s, f) in enumerate(zip(status, fail))]
     return SimulationResult(t=np.arange(n_rec) * every * config.dt, signals=signals,
-                            metrics={"raw": metrics, "final_state": state}, status=status,
+                            metrics={"raw": metrics, "final_state": state, "initial_pose": poses}, status=status,
                             dt=config.dt, duration=n_steps * config.dt, failure=failure)
