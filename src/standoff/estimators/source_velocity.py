@@ -19,8 +19,18 @@ at the scenarios' initial leader position (r = 781 m) and 0.469 fu/m on the f_d 
 non-oscillating choice L = 2|G| (poles -0.33 and -0.67 /s on the level, time constant ~3 s),
 fast against the ~320 s it takes the leader to circle the level (which is what makes the
 component of Delta v_s across G observable), and it passes measurement noise on f_1 to
-f_hat' with gain 1 only. A larger L slows the velocity convergence (slow pole -> -|G|^2 / L),
-a smaller one makes it oscillate.
+f_hat' with gain 1 only. A larger L slows the along-G convergence (slow pole -> -|G|^2 / L),
+a smaller one makes it oscillate. The component of Delta v_s *across* G is only corrected as
+G rotates (rate w, ~0.02 rad/s while circling the level): with time-scale separation it decays
+at about w^2 L / |G|^2 (~0.002 /s, a time constant of several hundred seconds). Over 16 random
+initial headings of scenarios two/three (2000 s) L = 1 gave the lowest median level error of
+L in {0.3, 1, 3, 10} at k = 0.4.
+
+Dead zone (a property of (6.16) with constant k, measured in tests and docs/ch6.md): once the
+sliding mode holds Delta f_1 = 0 the adaptation (6.21) stops, so any Delta v_s with
+|G . Delta v_s + Delta G . (r_1' - v_s)| < k is never corrected: the residual velocity error is
+set by k / ||G|| (~0.85 m/s here) and by the transient history, not only by Delta G as (6.27)
+suggests.
 """
 
 import math
