@@ -35,6 +35,21 @@ def cmd_list(args):
     return 0
 
 
+def _figure_problems(scenario, source):
+    """One line per figure whose plot kind ``report.figures`` does not draw (did-you-mean)."""
+    import difflib
+
+    from .report.figures import PLOTS
+
+    out = []
+    for k, fig in enumerate(scenario.figures):
+        if fig.plot not in PLOTS:
+            hint = difflib.get_close_matches(fig.plot, list(PLOTS), n=1)
+            out.append(f"{source}: figures[{k}].plot: '{fig.plot}' is not a plot kind"
+                       + (f" (did you mean '{hint[0]}'?)" if hint else f" (known: {sorted(PLOTS)})"))
+    return out
+
+
 def cmd_check(args):
     from .scenarios.registry import load_scenario
     from .scenarios.runner import assumption_warnings
@@ -45,6 +60,11 @@ def cmd_check(args):
             sc = load_scenario(name, args.set)
         except ValueError as err:
             _fail(err)
+            bad += 1
+            continue
+        problems = _figure_problems(sc, name)
+        if problems:
+            _fail("\n".join(problems))
             bad += 1
             continue
         for msg in assumption_warnings(sc):
@@ -60,6 +80,8 @@ def cmd_run(args):
     from .scenarios.runner import claims, run
 
     sc = load_scenario(args.scenario, args.set)
+    if not args.no_plots and _figure_problems(sc, args.scenario):
+        return _fail("\n".join(_figure_problems(sc, args.scenario)))
     out = prepare_output_dir(args.out or Path("out") / sc.id, force=args.force)
     srun = run(sc)
     files = write_run(srun, out, plots=not args.no_plots)
@@ -111,7 +133,9 @@ def build_parser():
     s.add_argument("--out", type=Path, required=True)
     s.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     s.add_argument("--force", action="store_true")
-    s.add_argument("--batch-size", type=int, default=1000)
+    s.add_argument("--batch-size", type=int, default=1000, help="runs per batch (one part file each)")
+    s.add_argument("--resume", action="store_true",
+                   help="continue an interrupted campaign in --out: skip batches already written")
     s.set_defaults(func=cmd_mc)
     s = sub.add_parser("reproduce", help="every scenario, every figure, the report")
     s.add_argument("--out", type=Path, default=Path("report"))

@@ -26,9 +26,11 @@ class ScenarioError(ValueError):
 class Figure(Strict):
     """A figure the scenario regenerates: thesis number, caption, plot kind."""
 
-    id: str                                  # thesis number, e.g. "3.5"; "x.*" for our own
+    # thesis number, e.g. "3.5"; "x.*" for our own. It names an output file (fig3_5.png), so it
+    # is letters, digits, '.', '_', '-', '*' only: no '/', no leading '.', nothing that leaves --out.
+    id: Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.*()\-]*$", max_length=64)]
     caption: str
-    plot: str                                # a plot kind of standoff.report.figures.PLOTS
+    plot: Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$")]  # a kind of report.figures.PLOTS
 
 
 class Claim(Strict):
@@ -42,7 +44,7 @@ class Claim(Strict):
     source: str                              # where: section, figure
     metric: str                              # path into metrics.json, e.g. "uavs[0].settle_time_s"
     op: Literal["<", "<=", ">", ">=", "==", "!="]
-    value: float | bool | str | None = None
+    value: Annotated[float, Field(allow_inf_nan=False)] | bool | str | None = None
     reference: str | None = None
     factor: Annotated[float, Field(allow_inf_nan=False)] = 1.0
     note: str = ""                           # analysis shown when the claim is not reproduced
@@ -72,53 +74,104 @@ def register_kind(name, model):
     SCENARIO_KINDS[name] = model
 
 
-def _loc(loc):
-    out = ""
+def _field_model(annotation):
+    """The pydantic model inside a field annotation (``M``, ``M | None``, ``list[M]``), or None."""
+    for cand in getattr(annotation, "__args__", None) or (annotation,):
+        if getattr(cand, "__origin__", None) is list:
+            cand = cand.__args__[0]
+        if isinstance(cand, type) and hasattr(cand, "model_fields"):
+            return cand
+    return None
+
+
+def _walk(model, loc):
+    """(path, model) of a pydantic error location: field names and ``[i]`` indices only.
+
+    Parts that are not fields of the model reached so far (union-member tags such as
+    ``float`` or ``literal['aligned']``, the scenario-kind tag) are dropped; ``model`` is the
+    model whose fields the last part names (None below a non-model field).
+    """
+    out, here = "", model
     for part in loc:
         if isinstance(part, int):
             out += f"[{part}]"
-        elif part not in SCENARIO_KINDS:  # pydantic's union-tag level
-            out += ("." if out else "") + str(part)
-    return out or "<file>"
+        elif here is not None and part in here.model_fields:
+            out += ("." if out else "") + part
+            here = _field_model(here.model_fields[part].annotation)
+        elif here is not None and not out and part in SCENARIO_KINDS:
+            continue
+        elif here is not None and here.model_config.get("extra") == "forbid":
+            out += ("." if out else "") + str(part)   # an unknown key: shown as written
+            here = None
+    return out, here
 
 
 def _fields_at(model, loc):
-    """Field names of the model at ``loc`` (for did-you-mean hints)."""
-    for part in loc[:-1]:
-        if isinstance(part, int):
-            continue
-        ann = model.model_fields.get(part)
-        if ann is None:
-            return []
-        typ = ann.annotation
-        for cand in getattr(typ, "__args__", (typ,)):
-            cand = getattr(cand, "__args__", (cand,))[0] if getattr(cand, "__origin__", None) is list else cand
-            if isinstance(cand, type) and hasattr(cand, "model_fields"):
-                model = cand
-                break
-        else:
-            return []
-    return list(model.model_fields)
+    """Field names of the model holding the last part of ``loc`` (for did-you-mean hints)."""
+    _, here = _walk(model, loc[:-1])
+    return list(here.model_fields) if here is not None else []
+
+
+def _shown(value):
+    return "" if isinstance(value, dict | list | tuple) or value is None else f"{value!r} "
+
+
+def _rule(message):
+    """pydantic's message as a rule: 'Input should be X' -> 'is not X'."""
+    msg = message.removeprefix("Value error, ").removeprefix("Assertion failed, ")
+    msg = msg.replace("Input should be a valid dictionary or instance of", "is not a table of")
+    msg = msg.replace("Input should be a valid dictionary", "is not a table")
+    msg = msg.replace("Input should be a valid list", "is not an array")
+    msg = msg.replace("Input should be a valid tuple", "is not an array")
+    msg = msg.replace("String should match pattern", "does not match the pattern")
+    msg = msg.replace("String should have at most", "is longer than")
+    return msg.replace("Input should be", "is not")
 
 
 def format_errors(err, model):
-    """One line per pydantic error: ``path: value is not ... (rule)``."""
-    lines = []
-    for e in err.errors():
-        path = _loc(e["loc"])
+    """One line per problem: ``path: value is not ... (rule)``.
+
+    pydantic reports a value that fits no member of a union once per member; those lines are
+    merged into one. A misspelt key is one problem (the unknown key, with a did-you-mean hint),
+    not two: the 'required key missing' of the key it was meant to be is dropped.
+    """
+    errors = err.errors()
+    hinted = set()
+    lines = {}
+    for e in errors:
         if e["type"] == "extra_forbidden":
             key = str(e["loc"][-1])
+            where = _walk(model, e["loc"][:-1])[0]
             hint = difflib.get_close_matches(key, _fields_at(model, e["loc"]), n=1, cutoff=0.5)
-            where = _loc(e["loc"][:-1])
-            lines.append(f"{where}: unknown key '{key}'" + (f" (did you mean '{hint[0]}'?)" if hint else ""))
-        elif e["type"] == "missing":
-            lines.append(f"{path}: required key missing")
-        else:
-            msg = e["msg"].removeprefix("Value error, ")
-            val = e.get("input")
-            shown = "" if isinstance(val, dict | list) or val is None else f"{val!r} "
-            lines.append(f"{path}: {shown}{msg}".replace("Input should be", "is not"))
-    return "\n".join(lines)
+            if hint:
+                hinted.add(where + ("." if where else "") + hint[0])
+            lines.setdefault(f"{where}\0{key}", []).append(
+                f"unknown key '{key}'" + (f" (did you mean '{hint[0]}'?)" if hint else ""))
+    for e in errors:
+        path = _walk(model, e["loc"])[0]
+        if e["type"] == "extra_forbidden":
+            continue
+        if e["type"] == "missing":
+            if path in hinted:
+                continue
+            if isinstance(e["loc"][-1], int):
+                parent = _walk(model, e["loc"][:-1])[0]
+                n = len(e["input"]) if isinstance(e["input"], list | tuple) else 0
+                lines.setdefault(parent, []).append(f"has {n} value(s), item [{e['loc'][-1]}] is "
+                                                    "missing")
+            else:
+                lines.setdefault(path, []).append("required key missing")
+            continue
+        lines.setdefault(path, []).append(_shown(e.get("input")) + _rule(e["msg"]))
+    out = []
+    for path, msgs in lines.items():
+        where, _, key = path.partition("\0")
+        where = where or "(top level)"
+        if len(msgs) > 1 and not key:     # one value, several union members: one line
+            first, *rest = msgs
+            msgs = [first + "".join(", nor " + m.split(" is not ", 1)[-1] for m in rest)]
+        out.extend(f"{where}: {m}" for m in msgs)
+    return "\n".join(out)
 
 
 def validate(data, source="<data>"):
@@ -164,8 +217,9 @@ def load(path, overrides=()):
 
 
 def dump(scenario):
-    """The scenario as a plain mapping for TOML (``None`` fields omitted)."""
-    return scenario.model_dump(mode="json", exclude_none=True)
+    """The scenario as a plain mapping for TOML: the keys that were given (in the file, an
+    override or a constructor), defaults left out, so ``save(load(f))`` has ``f``'s content."""
+    return scenario.model_dump(mode="json", exclude_unset=True, exclude_none=True)
 
 
 def save(scenario, path):
@@ -203,6 +257,8 @@ def apply_override(data, item):
                 raise ScenarioError(f"--set {item}: index {here} is out of range")
             node = node[here]
         else:
+            if not isinstance(node, dict):
+                raise ScenarioError(f"--set {item}: '{here}' is inside a value, not a table")
             node = node.setdefault(here, [] if isinstance(nxt, int) else {})
     last = parts[-1]
     value = _parse_value(text.strip())
