@@ -253,6 +253,51 @@ def _grid_node_r2(x, y, psi, rates, dt, v0):
     return out
 
 
+@nb.njit(cache=True)
+def _dsinc(z):
+    if abs(z) < 1e-4:
+        return -z / 3.0 + z * z * z / 30.0
+    return (z * math.cos(z) - math.sin(z)) / (z * z)
+
+
+@nb.njit(cache=True)
+def _grid_node_r2_jacobian(x, y, psi, rates, dt, v0):
+    """d(r^2 at node i) / d(dt, u_1 .. u_N): (N, N + 1) [m^2/s, m^2 s], exact derivative of
+    the chord-form propagation p_k = p_{k-1} + v0 dt sinc(u_k dt / 2) e(psi_{k-1} + u_k dt / 2)."""
+    n = rates.shape[0]
+    jac = np.zeros((n, n + 1))
+    dpx = np.zeros(n + 1)          # d p / d(dt, u_1..u_N) of the current node
+    dpy = np.zeros(n + 1)
+    dpsi = np.zeros(n + 1)         # d psi_{k-1} / d(...)
+    for k in range(n):
+        u = rates[k]
+        z = 0.5 * u * dt
+        c = v0 * dt * _sinc(z)
+        m = psi + z
+        cm, sm = math.cos(m), math.sin(m)
+        # d m / d(.) = d psi_{k-1} / d(.) + d z / d(.);  d z / d dt = u / 2, d z / d u_k = dt / 2
+        # d c / d dt = v0 sinc(z) + v0 dt sinc'(z) u / 2;  d c / d u_k = v0 dt sinc'(z) dt / 2
+        for j in range(n + 1):
+            dm = dpsi[j]
+            dc = 0.0
+            if j == 0:
+                dm += 0.5 * u
+                dc = v0 * _sinc(z) + v0 * dt * _dsinc(z) * 0.5 * u
+            elif j == k + 1:
+                dm += 0.5 * dt
+                dc = v0 * dt * _dsinc(z) * 0.5 * dt
+            dpx[j] += dc * cm - c * sm * dm
+            dpy[j] += dc * sm + c * cm * dm
+        x += c * cm
+        y += c * sm
+        dpsi[0] += u                # psi_k = psi_{k-1} + u_k dt
+        dpsi[k + 1] += dt
+        psi += 2.0 * z
+        for j in range(n + 1):
+            jac[k, j] = 2.0 * (x * dpx[j] + y * dpy[j])
+    return jac
+
+
 # --------------------------------------------------------------------------------------
 # Named results
 # --------------------------------------------------------------------------------------
@@ -415,18 +460,24 @@ def min_exposure_search(distance, threat_angle_, airspeed, max_heading_rate, thr
 
 
 def min_exposure_transcription(distance, threat_angle_, airspeed, max_heading_rate,
-                               threat_radius, n_intervals=24, n_starts=3, seed=0):
+                               threat_radius, n_intervals=12, n_starts=3, seed=0):
     """Direct transcription: min T over piecewise-constant u on n_intervals equal steps of T.
 
     Decision variables (T, u_1 .. u_N), |u_i| <= w_max, T >= 0; constraints: terminal
     r(T) >= r_t ((4.9)) and the path constraint r <= r_t - 1e-6 r_t at the inner nodes (the
     thesis's x^2 + y^2 <= r_t^2, tightened by a depth that excludes the degenerate T = 0 of an
-    entry on the boundary); exact propagation of (2.1) over each step; SLSQP (ftol 1e-12) from ``n_starts`` starts
-    (u = 0; u = the away turn; random u). Each solution is then re-evaluated as a profile by
+    entry on the boundary); exact propagation of (2.1) over each step, with its exact
+    Jacobian; SLSQP (ftol 1e-10, at most 150 iterations) from ``n_starts`` starts (u = 0;
+    u = the away turn; random u, drawn from ``seed``). Each solution is then re-evaluated as a profile by
     its true first exit (``_grid_exit_time``, bisection to ~1e-13 s), so the returned
     exposure is that of an admissible profile. A cross-check of ``min_exposure_search`` that
     does not presuppose bang-bang structure. Units as ``min_exposure_search``.
     Returns the best ``ExposureProfile`` (method "transcription").
+
+    Cost: the default 12 intervals keep SLSQP's LAPACK calls below OpenBLAS's threading
+    threshold; from ~16 intervals OpenBLAS threads them, which on a loaded machine is ~100x
+    slower (run with OPENBLAS_NUM_THREADS=1 for finer grids). A grid of 12 costs <= 0.3 ms of
+    exposure over the exact optimum where the optimum has a switch (Table 4.1 values).
     """
     v0, w_max, r_t = float(airspeed), float(max_heading_rate), float(threat_radius)
     x0, y0, psi0 = _entry_state(distance, threat_angle_, r_t)
@@ -444,6 +495,13 @@ def min_exposure_transcription(distance, threat_angle_, airspeed, max_heading_ra
         out[-1] = r2[-1] - r_t * r_t
         return out
 
+    scale = np.concatenate(([1.0 / n], np.full(n, w_max)))    # d(dt, u) / d(T, units)
+
+    def constraints_jacobian(z):
+        jac = _grid_node_r2_jacobian(x0, y0, psi0, z[1:] * w_max, z[0] / n, v0) * scale
+        jac[:-1] *= -1.0
+        return jac
+
     t_straight = _segment_exit_time(x0, y0, psi0, 0.0, v0, r_t)
     away = float(arc_turn_direction(float(threat_angle_)))
     t_away = _segment_exit_time(x0, y0, psi0, away * w_max, v0, r_t)
@@ -456,8 +514,9 @@ def min_exposure_transcription(distance, threat_angle_, airspeed, max_heading_ra
         res = minimize(lambda z: z[0], z0, method="SLSQP",
                        jac=lambda z: np.eye(1, n + 1, 0).ravel(),
                        bounds=[(0.0, 4.0 * math.pi / w_max + 2.0 * r_t / v0)] + [(-1.0, 1.0)] * n,
-                       constraints=[{"type": "ineq", "fun": constraints}],
-                       options={"ftol": 1e-12, "maxiter": 300})
+                       constraints=[{"type": "ineq", "fun": constraints,
+                                     "jac": constraints_jacobian}],
+                       options={"ftol": 1e-10, "maxiter": 150})
         z = np.clip(res.x, [0.0] + [-1.0] * n, [np.inf] + [1.0] * n)
         rates = z[1:] * w_max
         t_exit = _grid_exit_time(x0, y0, psi0, rates, z[0] / n, v0, r_t, 64)

@@ -105,7 +105,9 @@ def smoothed_heading_rate(threat_angle_, distance, heading, desired_heading, air
 
         g(psi, r) = sat((psi_d - psi) / eps) (1 + f) + f,   f = 4 v0 r_d^3 / ((r_d^2 + r^2)^2 w_max)
 
-    with the outer sat applied to g and the inner sat to the scaled heading error.
+    with the outer sat applied to g and the inner sat to the scaled heading error; g is
+    evaluated as sat(.) + f (sat(.) + 1), the same expression arranged so that g = -1 exactly
+    when the inner sat is -1 (the printed order rounds -1 - f + f to -1 + 1 ulp).
     For |psi_e| >= eps the inner sat is +-1 and g = 1 + 2f >= 1 or g = -1: u equals (4.4).
     With zero heading error g = f and u = w_max sat(f) = 4 v0 r_d^3 / (r_d^2 + r^2)^2, the
     tracking rate (§4.4), whenever f <= 1 (always when w_max >= 4 v0 / r_d).
@@ -121,7 +123,8 @@ def smoothed_heading_rate(threat_angle_, distance, heading, desired_heading, air
         return -w_max
     f = tracking_feedforward_rate(distance, airspeed, standoff_radius) / max(w_max, EPSILON)
     e = -heading_error(heading, desired_heading) / max(boundary_layer, EPSILON)
-    g = sat(e) * (1.0 + f) + f
+    s_e = sat(e)
+    g = s_e + f * (s_e + 1.0)      # = sat(e) (1 + f) + f, exactly -1 when sat(e) = -1
     return w_max * sat(g)
 
 
