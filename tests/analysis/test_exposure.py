@@ -27,8 +27,10 @@ def _arc_step(x, y, psi, u, v, h):
     """Exact step of (2.1) with constant u (written here, independently of the package)."""
     turning = np.abs(u) > 0.0
     us = np.where(turning, u, 1.0)
-    xn = np.where(turning, x + v / us * (np.sin(psi + u * h) - np.sin(psi)), x + v * h * np.cos(psi))
-    yn = np.where(turning, y - v / us * (np.cos(psi + u * h) - np.cos(psi)), y + v * h * np.sin(psi))
+    xn = np.where(turning, x + v / us * (np.sin(psi + u * h) - np.sin(psi)),
+                  x + v * h * np.cos(psi))
+    yn = np.where(turning, y - v / us * (np.cos(psi + u * h) - np.cos(psi)),
+                  y + v * h * np.sin(psi))
     return xn, yn, psi + u * h
 
 

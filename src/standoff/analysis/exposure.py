@@ -44,7 +44,6 @@ from ..numerics import EPSILON, wrap_to_pi
 EXPOSURE_TOLERANCE = 1e-6
 
 _F8_5 = "float64(float64,float64,float64,float64,float64)"
-_F8_1 = "float64(float64)"
 
 
 # --------------------------------------------------------------------------------------
@@ -97,14 +96,16 @@ def arc_exposure_time(distance, threat_angle_, airspeed, max_heading_rate, threa
       * in-zone arc |sigma| < mu, cos mu = (d_c^2 + r_m^2 - r_t^2) / (2 r_m d_c);
       * start sigma0 = -rho (approaching, cos gamma0 > 0) or +rho (receding),
         cos rho = (d_c^2 + r_m^2 - r0^2) / (2 r_m d_c);
-      * radial-out point sigma = nu, cos nu = r_m / d_c, at r_rad = (r0^2 + 2 r0 r_m sin|gamma0|)^(1/2).
+      * radial-out point sigma = nu, cos nu = r_m / d_c, at distance
+        r_rad = (r0^2 + 2 r0 r_m sin|gamma0|)^(1/2).
     If r_rad >= r_t the UAV exits on the arc: T = (mu - max(sigma0, -mu)) / w_max
     (for an entry on the boundary r0 = r_t this is the thesis's single arc, T = 2 mu / w_max,
     i.e. T = (2 / w_max) arctan2(r_t cos gamma0, r_m + r_t sin|gamma0|)). Otherwise (deep
     inside, only possible when r0 < r_t) it turns to the radial line and flies straight out:
     T = (nu - sigma0) / w_max + (r_t - r_rad) / v0.
     From an outside C3 state (r_t < r0 <= r_s) it is the in-zone part 2 mu / w_max of the arc,
-    assuming (4.4) turns away on the approach, as §4.3.2 shows (psi - psi_d = pi - gamma - phi > 0).
+    assuming (4.4) turns away on the approach, as §4.3.2 shows
+    (psi - psi_d = pi - gamma - phi > 0).
 
     Singular points: r0 = 0 gives r_t / v0 (any heading points away from the target);
     gamma0 = +-pi gives nu = rho (already radial). Arccos arguments are clipped to [-1, 1].
@@ -468,8 +469,8 @@ def min_exposure_transcription(distance, threat_angle_, airspeed, max_heading_ra
     thesis's x^2 + y^2 <= r_t^2, tightened by a depth that excludes the degenerate T = 0 of an
     entry on the boundary); exact propagation of (2.1) over each step, with its exact
     Jacobian; SLSQP (ftol 1e-10, at most 150 iterations) from ``n_starts`` starts (u = 0;
-    u = the away turn; random u, drawn from ``seed``). Each solution is then re-evaluated as a profile by
-    its true first exit (``_grid_exit_time``, bisection to ~1e-13 s), so the returned
+    u = the away turn; random u, drawn from ``seed``). Each solution is then re-evaluated as a
+    profile by its true first exit (``_grid_exit_time``, bisection to ~1e-13 s), so the returned
     exposure is that of an admissible profile. A cross-check of ``min_exposure_search`` that
     does not presuppose bang-bang structure. Units as ``min_exposure_search``.
     Returns the best ``ExposureProfile`` (method "transcription").
