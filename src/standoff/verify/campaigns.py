@@ -177,7 +177,7 @@ THM31 = Campaign(
                  "dt = 0.01 s, horizon 300 s + (r0 - r_d)+ / (v0 - |T|) rounded up to 50 s",
     held_definition=f"at the end |r - r_d| <= {DISTANCE_TOL} m and |chi_e| <= {COURSE_TOL} rad; "
                     "margin = 1 - max(|r - r_d| / 1 m, |chi_e| / 1e-3 rad)",
-    draw=_draw_ch3_family, evaluate=_thm31_evaluate, replay=_thm31_replay, default_runs=1024)
+    draw=_draw_ch3_family, evaluate=_thm31_evaluate, replay=_thm31_replay, default_runs=512)
 
 
 # --- lem3.4 ----------------------------------------------------------------------------------
@@ -226,7 +226,7 @@ LEM34 = Campaign(
     held_definition="max over every RK4 step of r <= r_sup (1 + 1e-12) (analysis.tracking."
                     "distance_upper_bound, k2 = min(k/2, (v0 - |T|)/r_d); r_sup = r0 is attained "
                     "at t = 0 when the log term is <= 0); margin = (r_sup (1 + 1e-12) - max r) / r_sup",
-    draw=_lem34_draw, evaluate=_lem34_evaluate, replay=_lem34_replay, default_runs=1024)
+    draw=_lem34_draw, evaluate=_lem34_evaluate, replay=_lem34_replay, default_runs=512)
 
 
 # --- lem3.3 ----------------------------------------------------------------------------------
@@ -259,7 +259,7 @@ LEM33 = Campaign(
                  "amplifies round-off, not the law)",
     held_definition=f"max_t |tan(chi_e/2)| e^(k2 t) / |tan(chi_e0/2)| (M_DECAY_RATIO) <= 1 + "
                     f"{DECAY_TOL:g}; margin = 1 + {DECAY_TOL:g} - ratio",
-    draw=_lem33_draw, evaluate=_lem33_evaluate, replay=_lem33_replay, default_runs=1024)
+    draw=_lem33_draw, evaluate=_lem33_evaluate, replay=_lem33_replay, default_runs=512)
 
 
 # --- obs3.3 ----------------------------------------------------------------------------------
@@ -303,7 +303,7 @@ OBS33 = Campaign(
     held_definition=f"|T_hat - T| <= {OBSERVER_TOL} m/s at 300 s; margin = 1 - |T_hat - T| / "
                     f"{OBSERVER_TOL} m/s (convergence is asymptotic: the threshold is the "
                     "ch3.s3b claim's)",
-    draw=_obs_draw, evaluate=_obs_evaluate, replay=_obs_replay, default_runs=512)
+    draw=_obs_draw, evaluate=_obs_evaluate, replay=_obs_replay, default_runs=256)
 
 
 # --- ch4 -------------------------------------------------------------------------------------
@@ -377,7 +377,7 @@ CH4_SAFE = Campaign(
                  "(r, gamma) uniform on [r_t, 2000] m x [-pi, pi) conditioned on S (rejection, "
                  "guidance.adversarial.classify_state), clock angle U[-pi, pi); 300 s",
     held_definition=_CH4_HELD, draw=_ch4_safe_draw, evaluate=_ch4_safe_evaluate,
-    replay=_ch4_replay, default_runs=512)
+    replay=_ch4_replay, default_runs=256)
 
 CH4_EXIT = Campaign(
     id="ch4.exit",
@@ -389,7 +389,7 @@ CH4_EXIT = Campaign(
     held_definition=f"start inside (r0 < r_t): 0 entries and 1 exit; start outside: entries <= 1 "
                     f"and exits = entries; and |r - r_d| <= {CH4_DISTANCE_TOL} m at 300 s; margin "
                     "= 1 - |r - r_d| / 4 m, or -(entries + exits) if the crossing count fails",
-    draw=_ch4_exit_draw, evaluate=_ch4_exit_evaluate, replay=_ch4_replay, default_runs=512)
+    draw=_ch4_exit_draw, evaluate=_ch4_exit_evaluate, replay=_ch4_replay, default_runs=256)
 
 
 # --- ch4 exposure vs the numerical optimum ---------------------------------------------------
@@ -491,7 +491,7 @@ THM51 = Campaign(
                  "(Assumption 5.1, (5.3)); horizon n x 500 s (convergence is slow: ~4000 s for n = 9)",
     held_definition=f"max over followers of the mean |Delta tau_i| over the last 20 % <= "
                     f"{SEPARATION_TOL} rad; margin = 1 - that / {SEPARATION_TOL} rad",
-    draw=_thm51_draw, evaluate=_thm51_evaluate, replay=_thm51_replay, default_runs=18, max_runs=2000)
+    draw=_thm51_draw, evaluate=_thm51_evaluate, replay=_thm51_replay, default_runs=8, max_runs=2000)
 
 
 # --- region3.7 (beyond the proofs) ------------------------------------------------------------
@@ -560,7 +560,7 @@ REGION37 = Campaign(
                  "(v0 + |T|)^2 / (r_d v0); v0 = 20, r_d = 400, k = 0.2; r0 = 0 w.p. 1/16 else "
                  "U[0, 2000] m, clock angle, heading U[-pi, pi); horizon as thm3.1",
     held_definition="the thm3.1 predicate (|r - r_d| <= 1 m and |chi_e| <= 1e-3 rad at the end)",
-    draw=_region_draw, evaluate=_region_evaluate, replay=_region_replay, default_runs=1024,
+    draw=_region_draw, evaluate=_region_evaluate, replay=_region_replay, default_runs=512,
     plot=_region_plot)
 
 

@@ -131,4 +131,22 @@ def add_parser(subparsers):
     s.add_argument("--out", type=Path, default=None, metavar="DIR",
                    help="write DIR/verification.json and the margin histograms")
     s.set_defaults(func=cmd_verify)
+    _register_report_section_lazily(subparsers)
     return s
+
+
+def _register_report_section_lazily(subparsers):
+    """Make ``standoff reproduce`` import ``verify.report`` (which registers the Verification
+    section with ``report.reproduce.add_section``) only when it runs: importing it here would
+    load the simulators for every command."""
+    rp = subparsers.choices.get("reproduce")
+    if rp is None:
+        return
+    original = rp.get_default("func")
+
+    def reproduce_with_verification(args):
+        from . import report  # noqa: F401  (registers the section)
+
+        return original(args)
+
+    rp.set_defaults(func=reproduce_with_verification)
