@@ -22,8 +22,16 @@ _F8_2 = "float64(float64,float64)"
 
 @nb.njit(cache=True)
 def wrap_to_pi(angle):
-    """Wrap an angle to [-pi, pi) [rad]; the thesis's <.> operator (§4.2.2)."""
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+    """Wrap an angle to [-pi, pi) [rad]; the thesis's <.> operator (§4.2.2).
+
+    Guard: for an angle just below -pi (e.g. nextafter(-pi, -4)), ``(angle + pi) % 2 pi``
+    rounds up to 2 pi and the difference to pi, outside the half-open interval; that one
+    rounded case is mapped to -pi, the same angle. NaN and +-inf give NaN.
+    """
+    wrapped = (angle + math.pi) % (2.0 * math.pi) - math.pi
+    if wrapped >= math.pi:
+        return -math.pi
+    return wrapped
 
 
 @nb.njit(cache=True)

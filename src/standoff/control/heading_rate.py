@@ -1,16 +1,34 @@
 """Saturated heading-rate controller of thesis §3.2.2, eq. (3.8)."""
 
+import math
+
 import numba as nb
 
-from ..numerics import saturate
+from ..numerics import EPSILON, saturate
 
 _F8_5 = "float64(float64,float64,float64,float64,float64)"
 
 
 @nb.njit(cache=True)
+def guarded_course_rate_gain(course_rate_gain_):
+    """lambda_u kept away from 0 by EPSILON, sign kept (+EPSILON at 0) [-].
+
+    lambda_u = 0 only where the relative speed v_r vanishes (|T| = v0, heading along T), the
+    singular point of (2.6); there chi_d' = 0 too and the feedforward chi_d'/lambda_u would be
+    0/0. With the guard it is 0 when chi_d' = 0 and huge (so u saturates at sgn w_max) otherwise.
+    """
+    if abs(course_rate_gain_) < EPSILON:
+        return math.copysign(EPSILON, course_rate_gain_)
+    return course_rate_gain_
+
+
+@nb.njit(cache=True)
 def unsaturated_heading_rate(course_error_, desired_course_rate_, course_rate_gain_, gain):
-    """w = -k chi_e + chi_d' / lambda_u(psi) of eq. (3.8) [rad/s]: feedback plus feedforward."""
-    return -gain * course_error_ + desired_course_rate_ / course_rate_gain_
+    """w = -k chi_e + chi_d' / lambda_u(psi) of eq. (3.8) [rad/s]: feedback plus feedforward.
+
+    lambda_u passes through ``guarded_course_rate_gain`` (finite at v_r = 0).
+    """
+    return -gain * course_error_ + desired_course_rate_ / guarded_course_rate_gain(course_rate_gain_)
 
 
 @nb.njit(cache=True)
