@@ -126,6 +126,7 @@ class FaultSpec(Strict):
     dropout: Interval | None = None         # measurements held at their last value
     noise_burst: NoiseBurst | None = None
     uav_loss: UAVLoss | None = None
+    stale_estimate: Interval | None = None  # observer (3.28) frozen: the laws keep the last T_hat
 
 
 class InitialUAV(Strict):
@@ -167,6 +168,14 @@ class TrackingConfig(Strict):
         if self.control.airspeed_law == "temporal_separation" and self.control.airspeed_margin <= 0:
             raise ValueError("control.airspeed_margin must be > 0 with airspeed_law = "
                              "'temporal_separation' (Delta v of (5.9))")
+        tx, ty = self.world.moving_target_velocity
+        if math.hypot(tx, ty) >= self.uav.airspeed:
+            raise ValueError(f"world: moving-target velocity |T| = |target - wind| = "
+                             f"{math.hypot(tx, ty):.4g} m/s is not < uav.airspeed = "
+                             f"{self.uav.airspeed:.4g} m/s (§2.2: the UAV must be faster)")
+        if self.faults.stale_estimate is not None and self.estimation.mode != "observer":
+            raise ValueError("faults.stale_estimate needs estimation.mode = 'observer' (it "
+                             "freezes the observer's T_hat)")
         if self.faults.uav_loss is not None and self.faults.uav_loss.uav >= self.uav_count:
             raise ValueError(f"faults.uav_loss.uav = {self.faults.uav_loss.uav} is not < the "
                              f"number of UAVs {self.uav_count}")

@@ -91,7 +91,9 @@ P_NOISE_BURST_END = 32    # noise burst end [s]
 P_NOISE_BURST_GAIN = 33   # noise std multiplier during the burst [-]
 P_LOSS_UAV = 34           # index of a UAV lost mid-run; < 0: none
 P_LOSS_TIME = 35          # time of the loss [s]
-P_COUNT = 36
+P_STALE_START = 36        # stale-estimate fault start [s] (observer (3.28) frozen); < 0: none
+P_STALE_END = 37          # stale-estimate fault end [s]
+P_COUNT = 38
 
 HEADING_SATURATED = 0     # eq. (3.8)
 HEADING_BANG_BANG = 1     # eq. (4.4)
@@ -127,6 +129,9 @@ M_STEPS = 16                # steps simulated
 M_COUNT = 17
 
 _TWO_PI = 2.0 * math.pi
+#: Below this |chi_e| [rad] the course error is rounding noise (~1e-14 once converged); the
+#: Lemma 3.3 ratio, whose envelope keeps shrinking as exp(-k2 t), is not evaluated there.
+CHI_E_FLOOR = 1e-9
 
 
 @nb.njit(cache=True)
@@ -228,8 +233,9 @@ def _rates(state, meas, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, out):
                                               p[P_K3], p[P_K4], p[P_GAMMA], p[P_TSTAR])
             out[i, S_XHAT] = dx
             out[i, S_YHAT] = dy
-            out[i, S_PHIX] = dpx
-            out[i, S_PHIY] = dpy
+            if not (p[P_STALE_START] >= 0.0 and p[P_STALE_START] <= t < p[P_STALE_END]):
+                out[i, S_PHIX] = dpx      # stale-estimate fault: phi_hat, hence T_hat, held
+                out[i, S_PHIY] = dpy
         out[i, S_TGTX] = ttrue_x + p[P_WIND_X]
         out[i, S_TGTY] = ttrue_y + p[P_WIND_Y]
 
@@ -318,7 +324,7 @@ def _update_metrics(sig, p, t, dt, late, chi_e0, m):
         m[i, M_MAX_AIRSPEED] = max(m[i, M_MAX_AIRSPEED], sig[i, R_AIRSPEED])
         k2 = p[P_DECAY_RATE]
         den = abs(math.tan(0.5 * chi_e0[i]))
-        if k2 > 0.0 and den > 0.0:
+        if k2 > 0.0 and den > 0.0 and abs(sig[i, R_COURSE_ERROR]) > CHI_E_FLOOR:
             ratio = abs(math.tan(0.5 * sig[i, R_COURSE_ERROR])) * math.exp(k2 * t) / den
             m[i, M_DECAY_RATIO] = max(m[i, M_DECAY_RATIO], ratio)
         m[i, M_FINAL_DISTANCE_ERROR] = err
@@ -511,6 +517,8 @@ def parameter_row(config):
     else:
         p[P_NOISE_BURST_START] = p[P_NOISE_BURST_END] = -1.0
     p[P_LOSS_UAV], p[P_LOSS_TIME] = (f.uav_loss.uav, f.uav_loss.time) if f.uav_loss else (-1, 0)
+    p[P_STALE_START], p[P_STALE_END] = ((f.stale_estimate.start, f.stale_estimate.end)
+                                        if f.stale_estimate else (-1.0, -1.0))
     return p
 
 

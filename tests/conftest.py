@@ -1,0 +1,19 @@
+"""Shared fixtures: the shipped ch3 scenarios and a cache of their runs (one per process)."""
+
+from functools import cache
+
+import pytest
+
+from standoff.scenarios.registry import load_scenario
+from standoff.scenarios.runner import run
+
+
+@cache
+def _run(sid):
+    return run(load_scenario(sid))
+
+
+@pytest.fixture
+def scenario_run():
+    """scenario_run(id) -> ScenarioRun of a shipped scenario, simulated once per process."""
+    return _run

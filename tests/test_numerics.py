@@ -1,0 +1,28 @@
+"""The one wrap_to_pi and the one saturate."""
+
+import math
+
+import numpy as np
+from hypothesis import given, strategies as st
+
+from standoff.numerics import saturate, wrap_to_pi, wrap_to_pi_u
+
+
+@given(st.floats(-1e6, 1e6))
+def test_wrap_is_half_open_and_equivalent(a):
+    w = wrap_to_pi(a)
+    assert -math.pi <= w < math.pi
+    assert abs(math.remainder(w - a, 2 * math.pi)) < 1e-9 * max(1.0, abs(a))
+
+
+def test_wrap_edge_cases():
+    assert wrap_to_pi(math.pi) == -math.pi
+    assert wrap_to_pi(np.nextafter(-math.pi, -4.0)) < math.pi  # one ulp below -pi
+    assert np.all(wrap_to_pi_u(np.array([-math.pi, math.pi, 3 * math.pi])) == -math.pi)
+
+
+@given(st.floats(-1e9, 1e9), st.floats(0, 1e9))
+def test_saturate(x, lim):
+    y = saturate(x, lim)
+    assert -lim <= y <= lim
+    assert y == x or abs(y) == lim
