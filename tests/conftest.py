@@ -13,7 +13,7 @@ def _run(sid):
     return run(load_scenario(sid))
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")
 def scenario_run():
     """scenario_run(id) -> ScenarioRun of a shipped scenario, simulated once per process."""
     return _run
