@@ -166,13 +166,15 @@ def _client(dask):
     return Client(dask), None
 
 
-def run_campaign(campaign, runs=None, seed=0, batch_size=DEFAULT_BATCH_SIZE, dask=None,
+def run_campaign(campaign, runs=None, seed=0, batch_size=None, dask=None,
                  progress=True, param_overrides=None, client=None):
     """Run ``runs`` cases of ``campaign`` (default its ``default_runs``, capped at ``max_runs``)
     in batches; returns a ``CampaignResult``.
 
     dask : None (this process), "local" (a 2-worker LocalCluster started and closed here) or a
         scheduler address; client : an existing ``distributed.Client`` (overrides ``dask``).
+    batch_size : cases per kernel call; default DEFAULT_BATCH_SIZE in this process, and on Dask
+        ceil(runs / (4 x workers)) (at most DEFAULT_BATCH_SIZE) so every worker gets batches.
     progress : a tqdm bar over runs (runs/s, ETA) on stderr.
     Raises ValueError for an unavailable campaign or a bad N.
     """
@@ -183,6 +185,14 @@ def run_campaign(campaign, runs=None, seed=0, batch_size=DEFAULT_BATCH_SIZE, das
         n = min(n, campaign.max_runs)
     if n < 1:
         raise ValueError(f"--runs {n}: must be >= 1")
+    owned = None
+    if client is None and dask is not None:
+        client, owned = _client(dask)
+    if batch_size is None:
+        batch_size = DEFAULT_BATCH_SIZE
+        if client is not None:
+            workers = max(1, len(client.scheduler_info().get("workers", {})))
+            batch_size = max(1, min(DEFAULT_BATCH_SIZE, math.ceil(n / (4 * workers))))
     if batch_size < 1:
         raise ValueError(f"batch size {batch_size}: must be >= 1")
     bounds = [(a, min(a + batch_size, n)) for a in range(0, n, batch_size)]
@@ -194,9 +204,8 @@ def run_campaign(campaign, runs=None, seed=0, batch_size=DEFAULT_BATCH_SIZE, das
         bar = tqdm(total=n, unit="run", desc=campaign.id, smoothing=0.1, leave=False)
     t0 = time.perf_counter()
     results = [None] * len(bounds)
-    owned = None
     try:
-        if client is None and dask is None:
+        if client is None:
             for k, (a, b) in enumerate(bounds):
                 results[k] = run_batch(campaign, seed, a, b, overrides)
                 if bar is not None:
@@ -204,8 +213,6 @@ def run_campaign(campaign, runs=None, seed=0, batch_size=DEFAULT_BATCH_SIZE, das
         else:
             from distributed import as_completed
 
-            if client is None:
-                client, owned = _client(dask)
             futures = {client.submit(_run_batch_on_worker, campaign, seed, a, b, overrides,
                                      pure=False): k for k, (a, b) in enumerate(bounds)}
             for fut in as_completed(list(futures)):

@@ -227,7 +227,7 @@ def run_all(quick=False, log=print):
     if not quick:
         rows.append(bench_batch(sc, p, 100_000, numpy_runs=None, ivp_runs=0))
         log(_fmt(rows[-1]))
-    rows.append(bench_dask_overhead(512 if quick else 2048))
+    rows.append(bench_dask_overhead(1024 if quick else 4096))
     log(_fmt(rows[-1]))
     if not quick:
         rows.append(bench_default_campaign())
