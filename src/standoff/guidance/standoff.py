@@ -51,9 +51,16 @@ def desired_course_rate(distance, relative_speed, course_error_, standoff_radius
     """
     if distance < R_EPSILON:
         return 4.0 * relative_speed / standoff_radius
-    phi = approach_angle(distance, standoff_radius)
-    a = course_error_ + phi
-    return relative_speed / distance * (math.sin(a) + math.sin(phi) * math.cos(a))
+    r, rd = distance, standoff_radius
+    # phi = 2 arctan(r / r_d): sin phi = 2 r r_d / (r^2 + r_d^2), cos phi = (r_d^2 - r^2) / (r^2 + r_d^2)
+    den = r * r + rd * rd
+    sin_phi = 2.0 * r * rd / den
+    cos_phi = (rd * rd - r * r) / den
+    sin_e = math.sin(course_error_)
+    cos_e = math.cos(course_error_)
+    sin_a = sin_e * cos_phi + cos_e * sin_phi          # sin(chi_e + phi)
+    cos_a = cos_e * cos_phi - sin_e * sin_phi          # cos(chi_e + phi)
+    return relative_speed / r * (sin_a + sin_phi * cos_a)
 
 
 @nb.njit(cache=True)

@@ -47,6 +47,22 @@ def relative_rates(airspeed, heading, heading_rate, tx, ty):
 
 
 @nb.njit(cache=True)
+def relative_motion(airspeed, heading, tx, ty):
+    """(v_r, chi, lambda_u) of eq. (2.6) from one evaluation of cos psi, sin psi.
+
+    The hot path of the simulators needs all three; ``relative_speed``, ``relative_course``
+    and ``course_rate_gain`` are the single-output views of the same formulas.
+    """
+    c = math.cos(heading)
+    s = math.sin(heading)
+    vx = airspeed * c - tx
+    vy = airspeed * s - ty
+    vr = math.hypot(vx, vy)
+    lam = (airspeed * airspeed - airspeed * (tx * c + ty * s)) / max(vr * vr, V_EPSILON * V_EPSILON)
+    return vr, math.atan2(vy, vx), lam
+
+
+@nb.njit(cache=True)
 def relative_speed(airspeed, heading, tx, ty):
     """Relative speed v_r of eq. (2.6) [m/s].
 
@@ -70,9 +86,7 @@ def course_rate_gain(airspeed, heading, tx, ty):
     chi' = lambda_u u. For |T| < v it is >= 1/2 (thesis §2.2). At v_r -> 0 (only
     possible when |T| = v) the ratio is guarded with V_EPSILON and stays finite.
     """
-    vr = relative_speed(airspeed, heading, tx, ty)
-    num = airspeed * airspeed - airspeed * (tx * math.cos(heading) + ty * math.sin(heading))
-    return num / max(vr * vr, V_EPSILON * V_EPSILON)
+    return relative_motion(airspeed, heading, tx, ty)[2]
 
 
 @nb.njit(cache=True)

@@ -36,7 +36,7 @@ from ..guidance.adversarial import threat_angle
 from ..guidance.standoff import course_error, desired_course, desired_course_rate, desired_course_u
 from ..guidance.temporal_phase import (orbit_desired_heading_u, separation_error, temporal_phase,
                                       temporal_phase_table)
-from ..models.kinematics import constrain_inputs, course_rate_gain, relative_course, relative_speed
+from ..models.kinematics import constrain_inputs, relative_course, relative_motion
 from ..numerics import wrap_to_pi
 from .result import STATUS_OK, Signal, SimulationResult
 from .rk4 import all_finite, rk4_stage, rk4_update
@@ -184,13 +184,10 @@ def _commands(state, meas, p, table, t, v_out, u_out):
         law = p[P_HEADING_LAW]
         if law == HEADING_SATURATED:
             tx, ty = _assumed_velocity(p, state[i])
-            v = v_out[i]
-            vr = relative_speed(v, psi, tx, ty)
-            chi = relative_course(v, psi, tx, ty)
+            vr, chi, lam = relative_motion(v_out[i], psi, tx, ty)
             chi_e = course_error(chi, desired_course(xr, yr, chi, rd))
             chi_d_rate = desired_course_rate(math.hypot(xr, yr), vr, chi_e, rd)
-            u_out[i] = saturated_heading_rate(chi_e, chi_d_rate, course_rate_gain(v, psi, tx, ty),
-                                              p[P_GAIN], p[P_MAX_HEADING_RATE])
+            u_out[i] = saturated_heading_rate(chi_e, chi_d_rate, lam, p[P_GAIN], p[P_MAX_HEADING_RATE])
         else:
             psi_w = wrap_to_pi(psi)
             gamma = threat_angle(xr, yr, psi_w)
@@ -252,8 +249,13 @@ def _closed_loop(state, meas, noise, p, table, t, ttrue_x, ttrue_y, hold, v_cmd,
 
 
 @nb.njit(cache=True)
-def _record(state, meas, v_cmd, u_cmd, p, table, t, ttrue_x, ttrue_y, out):
-    """Recorded signals of every UAV at time t (``out`` is (N, R_COUNT))."""
+def _record(state, meas, v_cmd, u_cmd, p, table, t, ttrue_x, ttrue_y, full, out):
+    """Signals of every UAV at time t (``out`` is (N, R_COUNT)).
+
+    ``full`` False (metrics only, no history kept) fills just what ``_update_metrics`` and
+    ``_count_crossings`` read: distance, course error, heading rate, airspeed, activity and,
+    with the temporal-separation law, the separation errors.
+    """
     n = state.shape[0]
     rd = p[P_STANDOFF_RADIUS]
     for i in range(n):
@@ -263,31 +265,35 @@ def _record(state, meas, v_cmd, u_cmd, p, table, t, ttrue_x, ttrue_y, out):
         if p[P_LAG] > 0.0:
             u = s[S_PSI_RATE]
         psi = wrap_to_pi(s[S_PSI])
-        tx, ty = _assumed_velocity(p, s)
         chi = relative_course(v, psi, ttrue_x, ttrue_y)
-        theta = math.atan2(s[S_Y], s[S_X])
-        out[i, R_X] = s[S_X]
-        out[i, R_Y] = s[S_Y]
-        out[i, R_PSI] = psi
         out[i, R_HEADING_RATE] = u
-        out[i, R_HEADING_RATE_COMMAND] = u_cmd[i]
         out[i, R_AIRSPEED] = v
         out[i, R_DISTANCE] = math.hypot(s[S_X], s[S_Y])
         out[i, R_COURSE_ERROR] = course_error(chi, desired_course(s[S_X], s[S_Y], chi, rd))
+        out[i, R_ACTIVE] = 1.0 if _uav_active(p, i, t) else 0.0
+        if not (full or p[P_SEPARATION] != 0.0):
+            continue
+        theta = math.atan2(s[S_Y], s[S_X])
+        out[i, R_CLOCK_ANGLE] = theta
+        out[i, R_TEMPORAL_PHASE] = temporal_phase(theta, table) if table.shape[0] > 1 else theta
+        if not full:
+            continue
+        tx, ty = _assumed_velocity(p, s)
+        out[i, R_X] = s[S_X]
+        out[i, R_Y] = s[S_Y]
+        out[i, R_PSI] = psi
+        out[i, R_HEADING_RATE_COMMAND] = u_cmd[i]
         out[i, R_THAT_X] = tx
         out[i, R_THAT_Y] = ty
         out[i, R_T_X] = ttrue_x
         out[i, R_T_Y] = ttrue_y
         out[i, R_TGT_X] = s[S_TGTX]
         out[i, R_TGT_Y] = s[S_TGTY]
-        out[i, R_CLOCK_ANGLE] = theta
-        out[i, R_TEMPORAL_PHASE] = temporal_phase(theta, table) if table.shape[0] > 1 else theta
-        out[i, R_SEPARATION_ERROR] = 0.0
-        out[i, R_SPATIAL_ERROR] = 0.0
         out[i, R_THREAT_ANGLE] = threat_angle(s[S_X], s[S_Y], psi)
         out[i, R_HEADING_ERROR] = wrap_to_pi(psi - desired_course(s[S_X], s[S_Y], psi, rd))
-        out[i, R_ACTIVE] = 1.0 if _uav_active(p, i, t) else 0.0
     for i in range(n):
+        out[i, R_SEPARATION_ERROR] = 0.0
+        out[i, R_SPATIAL_ERROR] = 0.0
         j = _ahead(p, i, t)
         if j >= 0 and p[P_SEPARATION] != 0.0:
             out[i, R_SEPARATION_ERROR] = separation_error(out[j, R_TEMPORAL_PHASE],
@@ -297,8 +303,11 @@ def _record(state, meas, v_cmd, u_cmd, p, table, t, ttrue_x, ttrue_y, out):
 
 
 @nb.njit(cache=True)
-def _update_metrics(sig, p, t, dt, late, chi_e0, m):
-    """Fold the signals of one step into the streaming metrics (``m`` is (N, M_COUNT))."""
+def _update_metrics(sig, p, t, dt, late, chi_e0, growth, m):
+    """Fold the signals of one step into the streaming metrics (``m`` is (N, M_COUNT)).
+
+    ``growth`` is exp(k2 t) of Lemma 3.3, kept by the caller as a running product.
+    """
     rd = p[P_STANDOFF_RADIUS]
     rt = p[P_THREAT_RADIUS]
     for i in range(sig.shape[0]):
@@ -325,7 +334,7 @@ def _update_metrics(sig, p, t, dt, late, chi_e0, m):
         k2 = p[P_DECAY_RATE]
         den = abs(math.tan(0.5 * chi_e0[i]))
         if k2 > 0.0 and den > 0.0 and abs(sig[i, R_COURSE_ERROR]) > CHI_E_FLOOR:
-            ratio = abs(math.tan(0.5 * sig[i, R_COURSE_ERROR])) * math.exp(k2 * t) / den
+            ratio = abs(math.tan(0.5 * sig[i, R_COURSE_ERROR])) * growth / den
             m[i, M_DECAY_RATIO] = max(m[i, M_DECAY_RATIO], ratio)
         m[i, M_FINAL_DISTANCE_ERROR] = err
         m[i, M_FINAL_COURSE_ERROR] = abs(sig[i, R_COURSE_ERROR])
@@ -378,6 +387,8 @@ def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail
     hold_steps = int(p[P_HOLD_STEPS])
     unc_steps = max(int(p[P_UNCERTAINTY_STEPS]), 1)
     late_start = int(math.ceil(0.8 * n_steps))
+    growth = 1.0                                   # exp(k2 t), Lemma 3.3
+    step_growth = math.exp(p[P_DECAY_RATE] * dt)
     i_rec = 0
     for step in range(n_steps + 1):
         t = step * dt
@@ -396,14 +407,15 @@ def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail
                 meas[i, 1] = state[i, S_Y] + noise[i, 1]
         if sample:
             _commands(state, meas, p, table, t, v_cmd, u_cmd)
-        _record(state, meas, v_cmd, u_cmd, p, table, t, tx, ty, sig)
+        _record(state, meas, v_cmd, u_cmd, p, table, t, tx, ty, record_every > 0, sig)
         if step == 0:
             for i in range(n):
                 prev_r[i] = sig[i, R_DISTANCE]
                 chi_e0[i] = sig[i, R_COURSE_ERROR]
         _count_crossings(prev_r, sig, p, m)
         if step < n_steps:
-            _update_metrics(sig, p, t, dt, step >= late_start, chi_e0, m)
+            _update_metrics(sig, p, t, dt, step >= late_start, chi_e0, growth, m)
+            growth *= step_growth
         if record_every > 0 and step % record_every == 0 and i_rec < rec.shape[0]:
             rec[i_rec] = sig
             i_rec += 1
