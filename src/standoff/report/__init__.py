@@ -1,1 +1,3 @@
 """Report layer: figures, output files, the HTML/Markdown report."""
+
+from . import seeking_figures  # noqa: E402,F401  registers the chapter-6 plot kinds
