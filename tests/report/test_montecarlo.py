@@ -121,7 +121,10 @@ def test_sigint_leaves_complete_parts_and_resume_matches(tmp_path):
         if len(list((out / "parts").glob("batch_*.csv"))) >= 3:
             break
         time.sleep(0.01)
-    assert proc.poll() is None, "the campaign finished before it could be interrupted"
+    if proc.poll() is not None:
+        _, err = proc.communicate()
+        pytest.fail(f"the campaign ended (exit {proc.returncode}) before it could be "
+                    f"interrupted: {err[-2000:]}")
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
