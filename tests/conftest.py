@@ -17,3 +17,10 @@ def _run(sid):
 def scenario_run():
     """scenario_run(id) -> ScenarioRun of a shipped scenario, simulated once per process."""
     return _run
+
+from hypothesis import settings  # noqa: E402
+
+# Kernels load from Numba's cache on first call and the CI machine is shared: no per-example
+# deadline (a slow first call is not a failure of the law), the example counts stay.
+settings.register_profile("standoff", deadline=None)
+settings.load_profile("standoff")

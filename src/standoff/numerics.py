@@ -17,6 +17,38 @@ V_EPSILON = 1e-9
 EPSILON = 1e-12
 
 _F8 = "float64(float64)"
+
+
+class _UfuncTwin:
+    """Broadcasting NumPy ufunc of a scalar kernel, built on first use.
+
+    Building the ~40 twins of the package eagerly costs over a second at import, paid by
+    every command; built lazily, only the twins a caller uses are loaded (from Numba's cache).
+    """
+
+    def __init__(self, kernel, signatures):
+        self._kernel, self._signatures, self._ufunc = kernel, list(signatures), None
+        self.__name__ = getattr(kernel, "__name__", "ufunc") + "_u"
+        self.__doc__ = "Broadcasting ufunc twin of ``{}``.\n\n{}".format(
+            getattr(kernel, "__name__", "?"), getattr(kernel, "__doc__", "") or "")
+
+    @property
+    def ufunc(self):
+        """The compiled ``numpy.ufunc``."""
+        if self._ufunc is None:
+            self._ufunc = nb.vectorize(self._signatures, cache=True)(self._kernel)
+        return self._ufunc
+
+    def __call__(self, *args, **kwargs):
+        return self.ufunc(*args, **kwargs)
+
+    def __getattr__(self, name):            # reduce, outer, nin, ...
+        return getattr(self.ufunc, name)
+
+
+def ufunc_twin(kernel, *signatures):
+    """The ``<law>_u`` twin of a scalar ``@njit`` kernel: same code, broadcasting over arrays."""
+    return _UfuncTwin(kernel, signatures)
 _F8_2 = "float64(float64,float64)"
 
 
@@ -60,5 +92,5 @@ def sign(value):
     return 0.0
 
 
-wrap_to_pi_u = nb.vectorize([_F8], cache=True)(wrap_to_pi)
-saturate_u = nb.vectorize([_F8_2], cache=True)(saturate)
+wrap_to_pi_u = ufunc_twin(wrap_to_pi, _F8)
+saturate_u = ufunc_twin(saturate, _F8_2)

@@ -59,9 +59,6 @@ def test_distance_bound_one_ulp_above_r_d():
     assert math.isfinite(distance_upper_bound(r0, 0.3, 20.0, 8.6, 400.0, 0.05))
 
 
-@pytest.mark.xfail(strict=True, raises=ZeroDivisionError,
-                   reason="finding reported to the lead: k2 = 0 (|T| = v0) divides by zero "
-                          "in distance_upper_bound instead of a ValueError naming k2 > 0")
 def test_distance_bound_zero_decay_rate_is_a_named_error():
     with pytest.raises(ValueError):
         distance_upper_bound(500.0, 0.3, 20.0, 20.0, 400.0, 0.0)

@@ -38,6 +38,7 @@ from scipy.optimize import minimize
 
 from ..guidance.adversarial import SET_C3, classify_state, min_turn_radius
 from ..numerics import EPSILON, wrap_to_pi
+from ..numerics import ufunc_twin
 
 #: Tolerance [s] on exposure-time comparisons. The exact-geometry exposure times are
 #: accurate to round-off (~1e-9 s, from arccos near +-1); this is well above that.
@@ -130,7 +131,7 @@ def arc_exposure_time(distance, threat_angle_, airspeed, max_heading_rate, threa
     return max(nu - sigma0, 0.0) / w_max + (r_t - r_rad) / v0
 
 
-arc_exposure_time_u = nb.vectorize([_F8_5], cache=True)(arc_exposure_time)
+arc_exposure_time_u = ufunc_twin(arc_exposure_time, _F8_5)
 
 
 # --------------------------------------------------------------------------------------

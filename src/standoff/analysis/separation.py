@@ -21,6 +21,7 @@ import numpy as np
 from ..guidance.temporal_phase import (orbit_desired_heading_u, orbit_period,
                                        orbit_relative_speed, orbit_relative_speed_u)
 from ..numerics import EPSILON
+from ..numerics import ufunc_twin
 
 _F8_6 = "float64(float64,float64,float64,float64,float64,float64)"
 _F8_9 = "float64(" + ",".join(["float64"] * 9) + ")"
@@ -165,5 +166,5 @@ def predicted_separation_rate(nominal_airspeed, airspeed_margin, standoff_radius
         period=period)
 
 
-separation_gain_u = nb.vectorize([_F8_9], cache=True)(separation_gain)
-course_held_separation_gain_u = nb.vectorize([_F8_6], cache=True)(course_held_separation_gain)
+separation_gain_u = ufunc_twin(separation_gain, _F8_9)
+course_held_separation_gain_u = ufunc_twin(course_held_separation_gain, _F8_6)

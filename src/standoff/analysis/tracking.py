@@ -68,6 +68,8 @@ def distance_upper_bound(r0, chi_e0, airspeed, target_speed, standoff_radius, de
         raise ValueError(f"Lemma 3.4 assumes r0 > r_d; got r0 = {r0} m, r_d = {standoff_radius} m")
     if not abs(chi_e0) < math.pi:
         raise ValueError(f"Lemma 3.4 assumes chi_e0 in (-pi, pi); got {chi_e0} rad")
+    if not decay_rate > 0.0:
+        raise ValueError(f"Lemma 3.4 needs k2 > 0 (Lemma 3.3; k2 = 0 when |T| = v0); got {decay_rate} 1/s")
     phi0 = 2.0 * math.atan(r0 / standoff_radius)
     num = abs(math.tan(0.5 * chi_e0))
     den = abs(math.tan(0.5 * phi0 - 0.25 * math.pi))

@@ -15,6 +15,7 @@ import math
 import numba as nb
 
 from ..numerics import R_EPSILON
+from ..numerics import ufunc_twin
 
 _F8_1 = "float64(float64)"
 _F8_6 = "float64(float64,float64,float64,float64,float64,float64)"
@@ -80,5 +81,5 @@ def airspeed_assumption_violations(nominal_airspeed, airspeed_margin, min_airspe
     return tuple(violated)
 
 
-leader_airspeed_u = nb.vectorize([_F8_1], cache=True)(leader_airspeed)
-follower_airspeed_u = nb.vectorize([_F8_6], cache=True)(follower_airspeed)
+leader_airspeed_u = ufunc_twin(leader_airspeed, _F8_1)
+follower_airspeed_u = ufunc_twin(follower_airspeed, _F8_6)

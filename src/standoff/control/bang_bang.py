@@ -25,6 +25,7 @@ import math
 import numba as nb
 
 from ..numerics import EPSILON, sat, sign, wrap_to_pi
+from ..numerics import ufunc_twin
 
 _F8_2 = "float64(float64,float64)"
 _F8_3 = "float64(float64,float64,float64)"
@@ -128,7 +129,7 @@ def smoothed_heading_rate(threat_angle_, distance, heading, desired_heading, air
     return w_max * sat(g)
 
 
-heading_error_u = nb.vectorize([_F8_2], cache=True)(heading_error)
-tracking_feedforward_rate_u = nb.vectorize([_F8_3], cache=True)(tracking_feedforward_rate)
-bang_bang_heading_rate_u = nb.vectorize([_F8_6], cache=True)(bang_bang_heading_rate)
-smoothed_heading_rate_u = nb.vectorize([_F8_9], cache=True)(smoothed_heading_rate)
+heading_error_u = ufunc_twin(heading_error, _F8_2)
+tracking_feedforward_rate_u = ufunc_twin(tracking_feedforward_rate, _F8_3)
+bang_bang_heading_rate_u = ufunc_twin(bang_bang_heading_rate, _F8_6)
+smoothed_heading_rate_u = ufunc_twin(smoothed_heading_rate, _F8_9)

@@ -22,6 +22,7 @@ import numba as nb
 
 from ..models.kinematics import relative_course, relative_speed
 from ..numerics import EPSILON, sat, saturate, sign, wrap_to_pi
+from ..numerics import ufunc_twin
 
 #: lambda_u of (2.6)/(6.31) is >= 1/2 whenever ||v_s_hat|| < v_1 (§2.2:
 #: lambda_u - 1/2 = (v^2 - |T|^2) / (2 v_r^2)). u_1 = chi_1' / lambda_u uses
@@ -155,12 +156,11 @@ def formation_lyapunov_rate(relative_x, relative_y, relative_course_, rate_margi
     return -2.0 * rate_margin * s * math.tanh(gain * s)
 
 
-leader_course_rate_sliding_u = nb.vectorize([_F8_3], cache=True)(leader_course_rate_sliding)
-leader_course_rate_saturated_u = nb.vectorize([_F8_4], cache=True)(leader_course_rate_saturated)
-leader_heading_rate_u = nb.vectorize([_F8_6], cache=True)(leader_heading_rate)
-formation_course_rate_u = nb.vectorize([_F8_7], cache=True)(formation_course_rate)
-follower_heading_rate_u = nb.vectorize([_F8_6], cache=True)(follower_heading_rate)
-saturated_follower_heading_rate_u = nb.vectorize([_F8_11], cache=True)(
-    saturated_follower_heading_rate)
-formation_lyapunov_u = nb.vectorize([_F8_4], cache=True)(formation_lyapunov)
-formation_lyapunov_rate_u = nb.vectorize([_F8_5], cache=True)(formation_lyapunov_rate)
+leader_course_rate_sliding_u = ufunc_twin(leader_course_rate_sliding, _F8_3)
+leader_course_rate_saturated_u = ufunc_twin(leader_course_rate_saturated, _F8_4)
+leader_heading_rate_u = ufunc_twin(leader_heading_rate, _F8_6)
+formation_course_rate_u = ufunc_twin(formation_course_rate, _F8_7)
+follower_heading_rate_u = ufunc_twin(follower_heading_rate, _F8_6)
+saturated_follower_heading_rate_u = ufunc_twin(saturated_follower_heading_rate, _F8_11)
+formation_lyapunov_u = ufunc_twin(formation_lyapunov, _F8_4)
+formation_lyapunov_rate_u = ufunc_twin(formation_lyapunov_rate, _F8_5)

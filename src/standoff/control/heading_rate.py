@@ -5,6 +5,7 @@ import math
 import numba as nb
 
 from ..numerics import EPSILON, saturate
+from ..numerics import ufunc_twin
 
 _F8_5 = "float64(float64,float64,float64,float64,float64)"
 
@@ -43,4 +44,4 @@ def saturated_heading_rate(course_error_, desired_course_rate_, course_rate_gain
     return saturate(w, max_heading_rate)
 
 
-saturated_heading_rate_u = nb.vectorize([_F8_5], cache=True)(saturated_heading_rate)
+saturated_heading_rate_u = ufunc_twin(saturated_heading_rate, _F8_5)

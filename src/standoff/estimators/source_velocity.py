@@ -38,6 +38,7 @@ import math
 import numba as nb
 
 from ..numerics import sign
+from ..numerics import ufunc_twin
 
 #: k of (6.16), Table 6.1 [fu/s].
 DEFAULT_SIGN_GAIN = 0.4
@@ -97,6 +98,6 @@ def velocity_error_bound(gradient_error_sup, leader_airspeed, source_speed, min_
     return 2.0 * gradient_error_sup * (leader_airspeed + source_speed) / min_gradient_norm
 
 
-observer_lyapunov_u = nb.vectorize([_F8_3], cache=True)(observer_lyapunov)
-sign_gain_requirement_u = nb.vectorize([_F8_3], cache=True)(sign_gain_requirement)
-velocity_error_bound_u = nb.vectorize([_F8_4], cache=True)(velocity_error_bound)
+observer_lyapunov_u = ufunc_twin(observer_lyapunov, _F8_3)
+sign_gain_requirement_u = ufunc_twin(sign_gain_requirement, _F8_3)
+velocity_error_bound_u = ufunc_twin(velocity_error_bound, _F8_4)

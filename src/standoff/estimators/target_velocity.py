@@ -9,6 +9,7 @@ import math
 
 import numba as nb
 import numpy as np
+from ..numerics import ufunc_twin
 
 _F8_2 = "float64(float64,float64)"
 
@@ -64,4 +65,4 @@ def velocity_to_parameter(velocity, velocity_bound):
     return np.arctanh(v / velocity_bound)
 
 
-bounded_estimate_u = nb.vectorize([_F8_2], cache=True)(bounded_estimate)
+bounded_estimate_u = ufunc_twin(bounded_estimate, _F8_2)

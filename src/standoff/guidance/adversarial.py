@@ -29,6 +29,7 @@ import numba as nb
 
 from ..numerics import EPSILON, R_EPSILON, wrap_to_pi
 from .standoff import desired_course
+from ..numerics import ufunc_twin
 
 _F8_2 = "float64(float64,float64)"
 _F8_3 = "float64(float64,float64,float64)"
@@ -187,10 +188,10 @@ def adversarial_assumptions(airspeed, max_heading_rate, standoff_radius, threat_
     return violated
 
 
-min_turn_radius_u = nb.vectorize([_F8_2], cache=True)(min_turn_radius)
-safe_radius_u = nb.vectorize([_F8_2], cache=True)(safe_radius)
-clock_angle_u = nb.vectorize([_F8_3], cache=True)(clock_angle)
-threat_angle_u = nb.vectorize([_F8_3], cache=True)(threat_angle)
-critical_threat_angle_u = nb.vectorize([_F8_3], cache=True)(critical_threat_angle)
-classify_state_u = nb.vectorize([_I8_4], cache=True)(classify_state)
-adversarial_desired_heading_u = nb.vectorize([_F8_4], cache=True)(adversarial_desired_heading)
+min_turn_radius_u = ufunc_twin(min_turn_radius, _F8_2)
+safe_radius_u = ufunc_twin(safe_radius, _F8_2)
+clock_angle_u = ufunc_twin(clock_angle, _F8_3)
+threat_angle_u = ufunc_twin(threat_angle, _F8_3)
+critical_threat_angle_u = ufunc_twin(critical_threat_angle, _F8_3)
+classify_state_u = ufunc_twin(classify_state, _I8_4)
+adversarial_desired_heading_u = ufunc_twin(adversarial_desired_heading, _F8_4)

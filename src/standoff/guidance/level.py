@@ -12,6 +12,7 @@ import numba as nb
 
 from ..models.kinematics import course_rate_gain, relative_course, relative_speed
 from ..numerics import wrap_to_pi
+from ..numerics import ufunc_twin
 
 _F8_4 = "float64(float64,float64,float64,float64)"
 _F8_2 = "float64(float64,float64)"
@@ -97,7 +98,7 @@ def level_error_bound(leader_reading, desired_level, gradient_norm, gradient_est
     return num / den
 
 
-desired_relative_course_u = nb.vectorize([_F8_4], cache=True)(desired_relative_course)
-heading_for_relative_course_u = nb.vectorize([_F8_4], cache=True)(heading_for_relative_course)
-level_lyapunov_u = nb.vectorize([_F8_2], cache=True)(level_lyapunov)
-level_error_bound_u = nb.vectorize([_F8_7], cache=True)(level_error_bound)
+desired_relative_course_u = ufunc_twin(desired_relative_course, _F8_4)
+heading_for_relative_course_u = ufunc_twin(heading_for_relative_course, _F8_4)
+level_lyapunov_u = ufunc_twin(level_lyapunov, _F8_2)
+level_error_bound_u = ufunc_twin(level_error_bound, _F8_7)

@@ -10,6 +10,7 @@ import math
 import numba as nb
 
 from ..numerics import R_EPSILON, wrap_to_pi
+from ..numerics import ufunc_twin
 
 _F8_3 = "float64(float64,float64,float64)"
 _F8_4 = "float64(float64,float64,float64,float64)"
@@ -76,6 +77,6 @@ def lyapunov_distance_rate(distance, relative_speed, standoff_radius):
     return -2.0 * relative_speed * (r - rd) ** 2 * (r + rd) / (r * r + rd * rd)
 
 
-desired_course_u = nb.vectorize([_F8_4], cache=True)(desired_course)
-desired_course_rate_u = nb.vectorize([_F8_4], cache=True)(desired_course_rate)
-lyapunov_distance_rate_u = nb.vectorize([_F8_3], cache=True)(lyapunov_distance_rate)
+desired_course_u = ufunc_twin(desired_course, _F8_4)
+desired_course_rate_u = ufunc_twin(desired_course_rate, _F8_4)
+lyapunov_distance_rate_u = ufunc_twin(lyapunov_distance_rate, _F8_3)

@@ -26,6 +26,7 @@ from scipy import integrate
 
 from ..models.kinematics import relative_speed
 from ..numerics import wrap_to_pi
+from ..numerics import ufunc_twin
 
 _F8_3 = "float64(float64,float64,float64)"
 _F8_4 = "float64(float64,float64,float64,float64)"
@@ -208,9 +209,9 @@ def _temporal_phase_gu(clock_angle, table, out):
     out[0] = temporal_phase(clock_angle, table)
 
 
-orbit_desired_heading_u = nb.vectorize([_F8_4], cache=True)(orbit_desired_heading)
-orbit_relative_speed_u = nb.vectorize([_F8_4], cache=True)(orbit_relative_speed)
-separation_error_u = nb.vectorize([_F8_3], cache=True)(separation_error)
+orbit_desired_heading_u = ufunc_twin(orbit_desired_heading, _F8_4)
+orbit_relative_speed_u = ufunc_twin(orbit_relative_speed, _F8_4)
+separation_error_u = ufunc_twin(separation_error, _F8_3)
 #: Broadcasting twin of ``temporal_phase``: ``temporal_phase_u(clock_angles, table)``.
 temporal_phase_u = nb.guvectorize(["void(float64, float64[:], float64[:])"], "(),(n)->()",
                                   cache=True)(_temporal_phase_gu)

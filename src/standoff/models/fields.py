@@ -52,6 +52,7 @@ import numba as nb
 import numpy as np
 
 from ..numerics import R_EPSILON
+from ..numerics import ufunc_twin
 
 #: Field kind ids (the ``kind`` argument of every kernel).
 FIELD_TANH = 0
@@ -257,6 +258,6 @@ def field_hessian_eigenvalues(kind, params, dx, dy):
     return symmetric_eigenvalues(hxx, hxy, hyy)
 
 
-tanh_field_value_u = nb.vectorize([_F8_5], cache=True)(tanh_field_value)
-gaussian_field_value_u = nb.vectorize([_F8_4], cache=True)(gaussian_field_value)
-quadratic_field_value_u = nb.vectorize([_F8_6], cache=True)(quadratic_field_value)
+tanh_field_value_u = ufunc_twin(tanh_field_value, _F8_5)
+gaussian_field_value_u = ufunc_twin(gaussian_field_value, _F8_4)
+quadratic_field_value_u = ufunc_twin(quadratic_field_value, _F8_6)

@@ -13,6 +13,7 @@ import math
 import numba as nb
 
 from ..numerics import EPSILON, V_EPSILON, saturate
+from ..numerics import ufunc_twin
 
 _F8_4 = "float64(float64,float64,float64,float64)"
 
@@ -106,6 +107,6 @@ def heading_rate_lag(commanded_rate, heading_rate, lag_gain):
     return lag_gain * (commanded_rate - heading_rate)
 
 
-relative_speed_u = nb.vectorize([_F8_4], cache=True)(relative_speed)
-relative_course_u = nb.vectorize([_F8_4], cache=True)(relative_course)
-course_rate_gain_u = nb.vectorize([_F8_4], cache=True)(course_rate_gain)
+relative_speed_u = ufunc_twin(relative_speed, _F8_4)
+relative_course_u = ufunc_twin(relative_course, _F8_4)
+course_rate_gain_u = ufunc_twin(course_rate_gain, _F8_4)

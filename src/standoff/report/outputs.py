@@ -6,7 +6,6 @@ import json
 import numpy as np
 
 from ..fileio import atomic_write_text, inside
-from .figures import figure_filename, render
 
 
 def timeseries_csv(result, run=0):
@@ -37,6 +36,8 @@ def write_run(scenario_run, out_dir, plots=True):
     atomic_write_text(inside(out_dir, "timeseries.csv"), timeseries_csv(res))
     written = []
     if plots:
+        from .figures import figure_filename, render    # Matplotlib only when plotting
+
         for fig in sc.figures:
             written.append(render(fig, sc, res, inside(out_dir, figure_filename(fig))))
     return written

@@ -5,7 +5,6 @@ import re
 
 import numpy as np
 
-from ..simulation import tracking as tk
 
 _METRIC_EXTENSIONS = []
 
@@ -33,6 +32,8 @@ def initial_saturation_time(t, heading_rate, max_heading_rate):
 
 def tracking_uav_metrics(scenario, result, run=0):
     """The chapter-3 metric keys for every UAV of one run (a list of dicts)."""
+    from ..simulation import tracking as tk   # the kernel's metric layout
+
     raw = result.metrics["raw"][run]
     dt, duration = result.dt, result.duration
     rd = scenario.guidance.standoff_radius
@@ -127,6 +128,8 @@ def separation_decay_rate(t, errors, settle_time, low=1e-4, high=0.3):
 def _cooperative_metrics(sc, res, metrics):
     """Chapter-5 keys: per-UAV final separation errors; scenario-wide maxima and the decay rate
     of the temporal separation error measured against the prediction of (5.10)-(5.11)."""
+    from ..simulation import tracking as tk   # the kernel's metric layout
+
     if sc.kind != "tracking":
         return
     uavs = metrics["uavs"]
@@ -170,6 +173,8 @@ def _adversarial_metrics(sc, res, metrics):
     """Chapter-4 keys: the initial set of Definition 4.2, gamma0, gamma_d(r0), r_s, exposure,
     threat-zone crossings, first heading rate, and the exposure of the §4.3.3 arc from the
     simulated entry state."""
+    from ..simulation import tracking as tk   # the kernel's metric layout
+
     if sc.kind != "tracking" or sc.control.threat_radius <= 0:
         return
     from ..analysis.exposure import arc_exposure_time

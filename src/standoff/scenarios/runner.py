@@ -4,11 +4,16 @@ import warnings
 from dataclasses import dataclass
 
 from ..analysis.tracking import feasibility_warnings
-from ..simulation.tracking import simulate_tracking
 from .claims import evaluate
 from .metrics import scenario_metrics
 
-_RUNNERS = {"tracking": simulate_tracking}
+def _simulate_tracking(scenario, record=True):
+    from ..simulation.tracking import simulate_tracking   # compiled kernel: loaded when run
+
+    return simulate_tracking(scenario, record=record)
+
+
+_RUNNERS = {"tracking": _simulate_tracking}
 _WARNING_CHECKS = []
 
 

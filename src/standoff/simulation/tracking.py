@@ -295,7 +295,7 @@ def _record(state, meas, v_cmd, u_cmd, p, table, t, ttrue_x, ttrue_y, full, out)
         out[i, R_SEPARATION_ERROR] = 0.0
         out[i, R_SPATIAL_ERROR] = 0.0
         j = _ahead(p, i, t)
-        if j >= 0 and p[P_SEPARATION] != 0.0:
+        if j >= 0 and p[P_SEPARATION] != 0.0 and _uav_active(p, i, t):
             out[i, R_SEPARATION_ERROR] = separation_error(out[j, R_TEMPORAL_PHASE],
                                                           out[i, R_TEMPORAL_PHASE], p[P_SEPARATION])
             out[i, R_SPATIAL_ERROR] = separation_error(out[j, R_CLOCK_ANGLE],
