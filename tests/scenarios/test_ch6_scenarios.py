@@ -252,7 +252,7 @@ def _write(tmp_path, old, new):
     ("formation_radius = 100.0", "formation_radiu = 100.0",
      ["unknown key 'formation_radiu'", "did you mean 'formation_radius'"]),
     ("formation_radius = 100.0", "formation_radius = -100.0",
-     ["formation_radius:", "-100.0", "greater than 0"]),
+     ["formation_radius:", "-100.0", "is not > 0"]),
     ("follower_airspeed = 20.0", "follower_airspeed = 6.0",
      ["follower_airspeed = 6 m/s is not > leader_airspeed = 8 m/s"]),
     ("desired_level = 600.0", "desired_level = 900.0", ["desired_level = 900 fu is not in (0, f_max)"]),

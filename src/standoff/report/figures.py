@@ -120,28 +120,24 @@ def _trajectory_threat(ax, sc, res, run):
     ax.legend(loc="upper right")
 
 
-@plot_kind("velocity_true")
-def _velocity_true(ax, sc, res, run):
-    ax.plot(res.t, res["velocity_x"][:, run, 0], label="T_x")
-    ax.plot(res.t, res["velocity_y"][:, run, 0], label="T_y")
-    tx, ty = sc.world.moving_target_velocity
-    ax.axhline(tx, color="C0", ls="--", lw=0.8, label=f"nominal T_x = {tx:g}")
-    ax.axhline(ty, color="C1", ls="--", lw=0.8, label=f"nominal T_y = {ty:g}")
+def _velocity_plot(ax, sc, res, run, prefix, label, reference):
+    for k, axis in enumerate("xy"):
+        ax.plot(res.t, res[f"{prefix}_{axis}"][:, run, 0], label=f"{label}_{axis}")
+        value = sc.world.moving_target_velocity[k]
+        ax.axhline(value, color=f"C{k}", ls="--", lw=0.8, label=f"{reference} T_{axis} = {value:g}")
     ax.set_xlabel("time t [s]")
     ax.set_ylabel("moving-target velocity [m/s]")
     ax.legend()
+
+
+@plot_kind("velocity_true")
+def _velocity_true(ax, sc, res, run):
+    _velocity_plot(ax, sc, res, run, "velocity", "T", "nominal")
 
 
 @plot_kind("velocity_estimate")
 def _velocity_estimate(ax, sc, res, run):
-    ax.plot(res.t, res["velocity_estimate_x"][:, run, 0], label="estimate T̂_x")
-    ax.plot(res.t, res["velocity_estimate_y"][:, run, 0], label="estimate T̂_y")
-    tx, ty = sc.world.moving_target_velocity
-    ax.axhline(tx, color="C0", ls="--", lw=0.8, label=f"actual T_x = {tx:g}")
-    ax.axhline(ty, color="C1", ls="--", lw=0.8, label=f"actual T_y = {ty:g}")
-    ax.set_xlabel("time t [s]")
-    ax.set_ylabel("moving-target velocity [m/s]")
-    ax.legend()
+    _velocity_plot(ax, sc, res, run, "velocity_estimate", "estimate T̂", "actual")
 
 
 @plot_kind("separation_error")

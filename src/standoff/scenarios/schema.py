@@ -125,6 +125,9 @@ def _rule(message):
     msg = msg.replace("Input should be a valid tuple", "is not an array")
     msg = msg.replace("String should match pattern", "does not match the pattern")
     msg = msg.replace("String should have at most", "is longer than")
+    for words, sign in (("greater than or equal to", ">="), ("less than or equal to", "<="),
+                        ("greater than", ">"), ("less than", "<")):
+        msg = msg.replace(f"Input should be {words}", f"is not {sign}")
     return msg.replace("Input should be", "is not")
 
 

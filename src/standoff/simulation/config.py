@@ -7,12 +7,13 @@ unknown keys are errors, every field states its unit. Thesis symbols in brackets
 import math
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 Vec2 = tuple[Finite, Finite]
+TimeStep = Annotated[float, Field(gt=0, le=1.0, allow_inf_nan=False)]   # RK4 step dt [s]
 
 
 class Strict(BaseModel):
@@ -150,16 +151,9 @@ class TrackingConfig(Strict):
     uavs: list[InitialUAV] = Field(min_length=1)
     n_uavs: Annotated[int, Field(ge=1, le=1000)] | None = None  # evenly spread starts when != len(uavs)
     duration: Positive                      # [s]
-    dt: Positive = 0.01                     # RK4 step [s]
+    dt: TimeStep = 0.01                     # RK4 step [s], (0, 1]
     record_rate_hz: Positive | None = None  # recording rate [Hz]; None: every step
     seed: Annotated[int, Field(ge=0)] = 0
-
-    @field_validator("dt")
-    @classmethod
-    def _dt_small(cls, v):
-        if v > 1.0:
-            raise ValueError(f"{v} s is not <= 1 s (RK4 step)")
-        return v
 
     @model_validator(mode="after")
     def _consistent(self):
