@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: test reproduce install clean
+.PHONY: test reproduce install clean warm
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -14,7 +14,12 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
-test: $(STAMP)
+# Compile the two simulators once, serially, before two test workers would both compile them.
+warm: $(STAMP)
+	$(VENV)/bin/standoff run ch3.s1 --set duration=0.1 --no-plots --force --out $(VENV)/warm/ch3 >/dev/null
+	$(VENV)/bin/standoff run ch6.s1 --set duration=0.1 --no-plots --force --out $(VENV)/warm/ch6 >/dev/null
+
+test: warm
 	OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -n 2 --dist loadfile
 
 reproduce: $(STAMP)

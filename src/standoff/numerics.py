@@ -26,8 +26,9 @@ class _UfuncTwin:
     every command; built lazily, only the twins a caller uses are loaded (from Numba's cache).
     """
 
-    def __init__(self, kernel, signatures):
+    def __init__(self, kernel, signatures, layout=None):
         self._kernel, self._signatures, self._ufunc = kernel, list(signatures), None
+        self._layout = layout
         self.__name__ = getattr(kernel, "__name__", "ufunc") + "_u"
         self.__doc__ = "Broadcasting ufunc twin of ``{}``.\n\n{}".format(
             getattr(kernel, "__name__", "?"), getattr(kernel, "__doc__", "") or "")
@@ -36,7 +37,10 @@ class _UfuncTwin:
     def ufunc(self):
         """The compiled ``numpy.ufunc``."""
         if self._ufunc is None:
-            self._ufunc = nb.vectorize(self._signatures, cache=True)(self._kernel)
+            if self._layout is None:
+                self._ufunc = nb.vectorize(self._signatures, cache=True)(self._kernel)
+            else:   # not cached: cached gufuncs have crashed on load (seen here, numba 0.68)
+                self._ufunc = nb.guvectorize(self._signatures, self._layout)(self._kernel)
         return self._ufunc
 
     def __call__(self, *args, **kwargs):
@@ -49,6 +53,12 @@ class _UfuncTwin:
 def ufunc_twin(kernel, *signatures):
     """The ``<law>_u`` twin of a scalar ``@njit`` kernel: same code, broadcasting over arrays."""
     return _UfuncTwin(kernel, signatures)
+
+
+def gufunc_twin(kernel, signature, layout):
+    """Generalised-ufunc twin (``numba.guvectorize`` layout, e.g. ``"(),(n)->()"``), built on
+    first use, for laws that take an array argument."""
+    return _UfuncTwin(kernel, [signature], layout)
 _F8_2 = "float64(float64,float64)"
 
 

@@ -37,8 +37,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..guidance.adversarial import SET_C3, classify_state, min_turn_radius
-from ..numerics import EPSILON, wrap_to_pi
-from ..numerics import ufunc_twin
+from ..numerics import EPSILON, ufunc_twin, wrap_to_pi
 
 #: Tolerance [s] on exposure-time comparisons. The exact-geometry exposure times are
 #: accurate to round-off (~1e-9 s, from arccos near +-1); this is well above that.

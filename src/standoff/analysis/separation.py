@@ -20,8 +20,7 @@ import numpy as np
 
 from ..guidance.temporal_phase import (orbit_desired_heading_u, orbit_period,
                                        orbit_relative_speed, orbit_relative_speed_u)
-from ..numerics import EPSILON
-from ..numerics import ufunc_twin
+from ..numerics import EPSILON, ufunc_twin
 
 _F8_6 = "float64(float64,float64,float64,float64,float64,float64)"
 _F8_9 = "float64(" + ",".join(["float64"] * 9) + ")"

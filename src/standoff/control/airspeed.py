@@ -14,8 +14,7 @@ import math
 
 import numba as nb
 
-from ..numerics import R_EPSILON
-from ..numerics import ufunc_twin
+from ..numerics import R_EPSILON, ufunc_twin
 
 _F8_1 = "float64(float64)"
 _F8_6 = "float64(float64,float64,float64,float64,float64,float64)"

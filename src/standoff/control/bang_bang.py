@@ -24,8 +24,7 @@ import math
 
 import numba as nb
 
-from ..numerics import EPSILON, sat, sign, wrap_to_pi
-from ..numerics import ufunc_twin
+from ..numerics import EPSILON, sat, sign, ufunc_twin, wrap_to_pi
 
 _F8_2 = "float64(float64,float64)"
 _F8_3 = "float64(float64,float64,float64)"

@@ -21,8 +21,7 @@ import math
 import numba as nb
 
 from ..models.kinematics import relative_course, relative_speed
-from ..numerics import EPSILON, sat, saturate, sign, wrap_to_pi
-from ..numerics import ufunc_twin
+from ..numerics import EPSILON, sat, saturate, sign, ufunc_twin, wrap_to_pi
 
 #: lambda_u of (2.6)/(6.31) is >= 1/2 whenever ||v_s_hat|| < v_1 (§2.2:
 #: lambda_u - 1/2 = (v^2 - |T|^2) / (2 v_r^2)). u_1 = chi_1' / lambda_u uses

@@ -25,7 +25,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ..numerics import R_EPSILON
+from ..numerics import R_EPSILON, gufunc_twin
 
 #: Status of a gradient estimate.
 GRADIENT_OK = 0
@@ -208,5 +208,5 @@ def _formation_geometry_factor_kernel(clock_angles, out):
 
 
 #: Broadcasting twin of ``formation_geometry_factor`` over leading axes: (..., n-1) -> (...).
-formation_geometry_factor_g = nb.guvectorize(["void(float64[:], float64[:])"], "(n)->()",
-                                             cache=True)(_formation_geometry_factor_kernel)
+formation_geometry_factor_g = gufunc_twin(_formation_geometry_factor_kernel,
+                                          "void(float64[:], float64[:])", "(n)->()")

@@ -37,8 +37,7 @@ import math
 
 import numba as nb
 
-from ..numerics import sign
-from ..numerics import ufunc_twin
+from ..numerics import sign, ufunc_twin
 
 #: k of (6.16), Table 6.1 [fu/s].
 DEFAULT_SIGN_GAIN = 0.4

@@ -27,9 +27,8 @@ import math
 
 import numba as nb
 
-from ..numerics import EPSILON, R_EPSILON, wrap_to_pi
+from ..numerics import EPSILON, R_EPSILON, ufunc_twin, wrap_to_pi
 from .standoff import desired_course
-from ..numerics import ufunc_twin
 
 _F8_2 = "float64(float64,float64)"
 _F8_3 = "float64(float64,float64,float64)"

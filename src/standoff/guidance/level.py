@@ -11,8 +11,7 @@ import math
 import numba as nb
 
 from ..models.kinematics import course_rate_gain, relative_course, relative_speed
-from ..numerics import wrap_to_pi
-from ..numerics import ufunc_twin
+from ..numerics import ufunc_twin, wrap_to_pi
 
 _F8_4 = "float64(float64,float64,float64,float64)"
 _F8_2 = "float64(float64,float64)"

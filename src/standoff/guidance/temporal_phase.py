@@ -25,8 +25,7 @@ import numpy as np
 from scipy import integrate
 
 from ..models.kinematics import relative_speed
-from ..numerics import wrap_to_pi
-from ..numerics import ufunc_twin
+from ..numerics import gufunc_twin, ufunc_twin, wrap_to_pi
 
 _F8_3 = "float64(float64,float64,float64)"
 _F8_4 = "float64(float64,float64,float64,float64)"
@@ -213,5 +212,5 @@ orbit_desired_heading_u = ufunc_twin(orbit_desired_heading, _F8_4)
 orbit_relative_speed_u = ufunc_twin(orbit_relative_speed, _F8_4)
 separation_error_u = ufunc_twin(separation_error, _F8_3)
 #: Broadcasting twin of ``temporal_phase``: ``temporal_phase_u(clock_angles, table)``.
-temporal_phase_u = nb.guvectorize(["void(float64, float64[:], float64[:])"], "(),(n)->()",
-                                  cache=True)(_temporal_phase_gu)
+temporal_phase_u = gufunc_twin(_temporal_phase_gu, "void(float64, float64[:], float64[:])",
+                               "(),(n)->()")

@@ -51,8 +51,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ..numerics import R_EPSILON
-from ..numerics import ufunc_twin
+from ..numerics import R_EPSILON, ufunc_twin
 
 #: Field kind ids (the ``kind`` argument of every kernel).
 FIELD_TANH = 0
