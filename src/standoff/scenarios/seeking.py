@@ -41,6 +41,19 @@ class SeekingUAV(Strict):
     heading: Finite                         # psi0 [rad], from +x counter-clockwise
 
 
+class SeekingLeaderLoss(Strict):
+    """faults.leader_loss: the leader (UAV 0) stops at ``time``; UAV 1 takes over
+    (``simulation.seeking`` module docstring: successor, observer hand-over)."""
+
+    time: NonNegative                       # t_loss [s], < duration
+
+
+class SeekingFaults(Strict):
+    """[faults] of a seeking scenario (reliability)."""
+
+    leader_loss: SeekingLeaderLoss | None = None
+
+
 class SeekingParams(Strict):
     """The parameters of ``SeekingConfig``, one field each, same names, units and defaults.
 
@@ -72,6 +85,7 @@ class SeekingParams(Strict):
     measurement_noise_std: NonNegative = 0.0     # std of the noise on every reading f [fu]
     dt: Positive = 0.01                          # RK4 step [s]
     duration: Positive = 1000.0                  # simulated time [s]
+    faults: SeekingFaults | None = None          # injected faults (reliability); None: none
 
     @field_validator("dt")
     @classmethod
@@ -94,6 +108,10 @@ class SeekingParams(Strict):
                              f"(0, {self.f_max:.4g}) fu: the level f = f_d does not exist")
         if self.duration / self.dt > 5e7:
             raise ValueError(f"duration / dt = {self.duration / self.dt:.3g} steps is not <= 5e7")
+        loss = self.faults.leader_loss if self.faults is not None else None
+        if loss is not None and not loss.time < self.duration:
+            raise ValueError(f"faults.leader_loss.time = {loss.time:.4g} s is not < duration = "
+                             f"{self.duration:.4g} s (the leader would never be lost)")
         return self
 
 
@@ -105,6 +123,14 @@ class SeekingScenario(SeekingParams, Meta):
     duration: Positive                           # simulated time [s] (required in a file)
     seed: Annotated[int, Field(ge=0)] = 0        # root of the per-run seeds
     record_rate_hz: Positive | None = None       # recording rate [Hz]; None: every step
+
+    @model_validator(mode="after")
+    def _enough_uavs_after_a_loss(self):
+        if self.faults is not None and self.faults.leader_loss is not None and len(self.uavs) < 4:
+            raise ValueError(f"faults.leader_loss needs at least 4 uavs (the {len(self.uavs) - 1} "
+                             f"left after the loss must be >= 3 to estimate the gradient (6.4), "
+                             f"§6.2.1), got {len(self.uavs)}")
+        return self
 
     @property
     def record_every(self):
@@ -244,7 +270,8 @@ def level_region_metrics(scenario, result, run=0):
     """|f_1 - f_d| against the level-error region after (6.35), over the recorded second half.
 
     b(t) = ``guidance.level.level_error_bound`` with the measured ||grad f||, ||G||, ||Delta G||,
-    ||Delta v_s|| (v_s_hat the laws used minus v_s) and v_1r of (6.29) w.r.t. v_s_hat.
+    ||Delta v_s|| (v_s_hat the laws used minus v_s) and v_1r of (6.29) w.r.t. v_s_hat, all at
+    the acting leader (UAV 0, or its successor after a leader loss).
     """
     from ..guidance.level import level_error_bound_u
     from ..models.kinematics import relative_speed_u
@@ -252,11 +279,11 @@ def level_region_metrics(scenario, result, run=0):
     half, _ = _windows(scenario, result)
     if not half.any():
         return {}
-    f1 = result["field_value"][half, run, 0]
+    f1 = result["leader_field_value"][half, run, 0]
     grad = result["true_gradient"][half, run, 0]
     g_est = result["gradient_estimate"][half, run, 0]
     v_hat = result["source_velocity_estimate"][half, run, 0]
-    psi1 = result["heading"][half, run, 0]
+    psi1 = result["leader_heading"][half, run, 0]
     dv = np.hypot(v_hat[:, 0] - scenario.source_velocity[0], v_hat[:, 1] - scenario.source_velocity[1])
     v1r = relative_speed_u(scenario.leader_airspeed, psi1, v_hat[:, 0], v_hat[:, 1])
     b = level_error_bound_u(f1, scenario.desired_level, np.hypot(*grad.T), np.hypot(*g_est.T),
@@ -311,7 +338,13 @@ def seeking_metrics(scenario, result, metrics, run=0):
     ``formation_radius_error_rms_m`` / ``_max_m`` (last 20 %). From the recorded samples:
     ``formation_radius_error_m`` per follower, mean |d_i1 - r_c| over the last 20 % (the kernel
     keeps the RMS, not the mean), ``final_source_velocity_estimate`` [m/s], the leader-source
-    distance range, and the region / bound fractions of (6.35) and (6.27).
+    distance range, and the region / bound fractions of (6.35) and (6.27) (recorded samples;
+    the ``*_all_steps`` ones are the kernel's, over every step). Leader loss: ``leader_loss_time_s``,
+    ``level_error_rms_pre_fault`` [fu] (RMS over [t_loss / 2, t_loss)), ``level_error_rms_late``
+    [fu] (last 20 %), ``level_error_recovery_ratio`` (late / pre-fault), ``final_leader_index``, ``lost_leader_displacement_m`` (how far UAV 0 moved
+    after t_loss: 0 when frozen), ``new_leader_airspeed_range_m_s`` (UAV 1's airspeed after
+    t_loss); the formation metrics then cover the UAVs that are followers over the last 20 %
+    (None for the others), and each UAV's ``role`` is its role at the end.
     """
     if scenario.kind != KIND:
         return
@@ -319,13 +352,18 @@ def seeking_metrics(scenario, result, metrics, run=0):
     rc = scenario.formation_radius
     n = len(scenario.uavs)
     half, late = _windows(scenario, result)
-    dist = result["leader_follower_distance"]                 # (T, B, N-1)
-    mean_abs = [(_num(np.mean(np.abs(dist[late, run, i] - rc))) if late.any() else None)
-                for i in range(n - 1)]
-    uavs = [{"role": "leader",
+    dist = result["leader_follower_distance"]                 # (T, B, N-1), NaN: not a follower
+    mean_abs = []
+    for i in range(n - 1):
+        d = dist[late, run, i]
+        following = late.any() and bool(np.all(np.isfinite(d)))
+        mean_abs.append(_num(np.mean(np.abs(d - rc))) if following else None)
+    roles = {0: "leader", 1: "follower", 2: "lost"}
+    final_role = result["role"][-1, run]
+    uavs = [{"role": roles[int(final_role[0])],
              "saturated_fraction": _num(km["heading_rate_saturated_fraction"][0])}]
     for i in range(n - 1):
-        uavs.append({"role": "follower",
+        uavs.append({"role": roles[int(final_role[i + 1])],
                      "formation_radius_error_m": mean_abs[i],
                      "formation_radius_error_rms_m": _num(km["formation_radius_error_m"][i]),
                      "formation_radius_error_max_m": _num(km["formation_radius_error_max_m"][i]),
@@ -354,6 +392,26 @@ def seeking_metrics(scenario, result, metrics, run=0):
         "follower_saturated_fraction_max": _num(np.max(km["heading_rate_saturated_fraction"][1:])),
         "gradient_ill_conditioned_fraction": _num(km["gradient_ill_conditioned_fraction"]),
     })
+    metrics["level_error_rms_late"] = _num(km["level_error_rms_late"])
+    metrics["level_error_inside_region_fraction_all_steps"] = _num(
+        km["level_error_inside_region_fraction"])
+    metrics["velocity_error_inside_pointwise_bound_fraction_all_steps"] = _num(
+        km["velocity_error_inside_pointwise_bound_fraction"])
+    t_loss = scenario.to_config().leader_loss_time
+    if t_loss is not None:
+        after = result.t >= t_loss
+        pos0 = result["position"][:, run, 0]
+        k0 = int(np.argmax(after))
+        v_new = result["airspeed"][after, run, 1]
+        metrics.update({
+            "leader_loss_time_s": t_loss,
+            "level_error_rms_pre_fault": _num(km["level_error_rms_pre_fault"]),
+            "level_error_recovery_ratio": _num(km["level_error_rms_late"]
+                                               / km["level_error_rms_pre_fault"]),
+            "final_leader_index": int(result["leader_index"][-1, run, 0]),
+            "lost_leader_displacement_m": _num(np.max(np.hypot(*(pos0[after] - pos0[k0]).T))),
+            "new_leader_airspeed_range_m_s": [_num(v_new.min()), _num(v_new.max())],
+        })
     metrics.update(level_region_metrics(scenario, result, run))
     if scenario.velocity_estimation == "observer":
         metrics.update(velocity_bound_metrics(scenario, result, km["gradient_error_max"], run))

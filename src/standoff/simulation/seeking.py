@@ -21,8 +21,31 @@ A non-finite state stops its run only (``STATUS_NONFINITE``), with time, UAV and
 
 Array layout (named indices below, never bare numbers): state (B, N, S_COUNT), params
 (B, P_COUNT), records (T, B, N, R_COUNT), metrics (B, N, M_COUNT). The run-level states
-(source position, observer) sit in the leader's row (the leader runs the estimator); they
-stay 0 in the follower rows.
+(source position, observer) sit in row 0 (the leader runs the estimator); they stay 0 in the
+follower rows. They stay in row 0 after a leader loss: row 0 is their storage, the acting
+leader (``R_LEADER_INDEX``) is the one that drives them.
+
+Leader loss (``SeekingFaults.leader_loss``, reliability; the weakness §7.2 names). From the
+first step whose start time t satisfies t >= t_loss (the switch is held over the whole RK4
+step, like the noise):
+
+* UAV 0 is frozen (zero rates: it keeps its last position and heading) and excluded from the
+  gradient (6.4) and the formation;
+* the successor, UAV 1 (the first follower: a succession order fixed before the flight, so no
+  UAV has to agree on anything at the failure; all followers orbit the old leader at ~r_c, so
+  "nearest to the old leader" would pick an essentially arbitrary one), becomes the leader: it
+  flies v_1 (airspeeds are constant in this model, so the change is a step) and the same
+  leader laws (6.28)-(6.38), with G from the n - 1 remaining readings, itself first (n >= 4
+  UAVs are needed so that n - 1 >= 3, §6.2.1);
+* the observer's v_s_hat carries over (it estimates the source's velocity, which is the same
+  whoever measures it), while f_hat is re-initialised to the successor's measured reading,
+  the rule of the start (docs/ch6.md item 9): f_hat estimates f *at the leader*, which jumps by
+  ~||grad f|| r_c ~ 47 fu at the hand-over, and (6.21) would turn that jump into a
+  v_s_hat' = -Delta f G of ~20 m/s^2 for the ~1 s the L term takes to absorb it;
+* the other followers apply (6.42)/(6.41) around the new leader.
+
+The same law functions run before and after the switch (they take the acting leader's
+values); before t_loss the run is bit-identical to the fault-free one (tested).
 """
 
 import math
@@ -34,8 +57,8 @@ import numpy as np
 from ..control.formation import leader_heading_rate, saturated_follower_heading_rate
 from ..control.formation import follower_relative_motion, formation_lyapunov
 from ..estimators.gradient import GRADIENT_OK, least_squares_gradient
-from ..estimators.source_velocity import observer_rates
-from ..guidance.level import desired_relative_course, leader_relative_motion
+from ..estimators.source_velocity import observer_rates, velocity_error_bound
+from ..guidance.level import desired_relative_course, leader_relative_motion, level_error_bound
 from ..models.fields import (FIELD_N_PARAMS, field_gradient, field_kind_id, field_value,
                              gaussian_field_params, quadratic_field_params, tanh_field_params)
 from ..models.kinematics import constrain_inputs, unicycle_rates
@@ -74,7 +97,12 @@ P_VELOCITY_MODE = 14        # VELOCITY_* below
 P_GRADIENT_MODE = 15        # GRADIENT_* below
 P_FIELD_KIND = 16           # FIELD_* of models.fields
 P_FIELD_PARAMS = 17         # first of FIELD_N_PARAMS field parameters
-P_COUNT = P_FIELD_PARAMS + FIELD_N_PARAMS
+P_LEADER_LOSS_TIME = P_FIELD_PARAMS + FIELD_N_PARAMS  # t_loss [s] of the leader loss; < 0: none
+P_SUCCESSOR = P_LEADER_LOSS_TIME + 1  # index of the UAV that takes over as leader
+P_COUNT = P_SUCCESSOR + 1
+
+#: The UAV that takes over after a leader loss: the first follower (module docstring).
+SUCCESSOR = 1
 
 VELOCITY_OFF = 0            # v_s_hat = 0 (scenario one)
 VELOCITY_OBSERVER = 1       # v_s_hat from (6.16)/(6.21)
@@ -90,22 +118,35 @@ R_RELATIVE_COURSE, R_LEADER_DISTANCE, R_LYAPUNOV = 6, 7, 8
 R_F_HAT, R_GX, R_GY, R_TRUE_GX, R_TRUE_GY, R_RCOND = 9, 10, 11, 12, 13, 14
 R_VSX_HAT, R_VSY_HAT, R_SOURCE_X, R_SOURCE_Y, R_DESIRED_COURSE = 15, 16, 17, 18, 19
 R_GRADIENT_STATUS = 20
-R_COUNT = 21
+R_AIRSPEED, R_ROLE = 21, 22                      # per UAV: airspeed [m/s] (0: frozen), ROLE_*
+R_LEADER_INDEX, R_LEADER_FIELD = 23, 24          # row 0: acting leader, true f at it [fu]
+R_LEADER_X, R_LEADER_Y, R_LEADER_PSI = 25, 26, 27  # row 0: acting leader's position, heading
+R_LEADER_RELATIVE_SPEED = 28                     # row 0: v_1r of (6.29) w.r.t. v_s_hat [m/s]
+R_COUNT = 29
+
+ROLE_LEADER, ROLE_FOLLOWER, ROLE_LOST = 0, 1, 2
 
 # --- streaming metrics, per UAV row, over every step ----------------------------------------------
 M_STEPS = 0                 # steps simulated
 M_HALF_STEPS = 1            # steps in the second half
-M_LEVEL_SQ = 2              # sum (f_1 - f_d)^2, second half          (row 0)
+M_LEVEL_SQ = 2              # sum (f_1 - f_d)^2, second half (f_1 at the acting leader, row 0)
 M_GRADIENT_ERROR = 3        # sum ||G - grad f||, second half          (row 0)
 M_GRADIENT_ERROR_MAX = 4    # max ||G - grad f||, second half          (row 0)
 M_SOURCE_DISTANCE = 5       # sum ||r_1 - r_s||, second half           (row 0)
 M_VELOCITY_ERROR = 6        # sum ||v_s_hat - v_s||, second half       (row 0)
 M_ILL_CONDITIONED = 7       # steps with a GRADIENT_* status != OK     (row 0)
-M_LATE_STEPS = 8            # steps in the last 20 %
+M_LATE_STEPS = 8            # steps in the last 20 % (rows > 0: those flown as a follower)
 M_RADIUS_SQ = 9             # sum (d_i1 - r_c)^2, last 20 %            (followers)
 M_RADIUS_MAX = 10           # max |d_i1 - r_c|, last 20 %              (followers)
 M_SATURATED_STEPS = 11      # steps with |u| = w_max
-M_COUNT = 12
+M_PRE_FAULT_STEPS = 12      # steps with t in [t_loss / 2, t_loss)                (row 0)
+M_PRE_FAULT_LEVEL_SQ = 13   # sum (f_1 - f_d)^2 over those steps                  (row 0)
+M_LATE_LEVEL_SQ = 14        # sum (f_1 - f_d)^2, last 20 %                        (row 0)
+M_LEVEL_INSIDE = 15         # 2nd-half steps with |f_1 - f_d| <= region after (6.35) (row 0)
+M_VELOCITY_INSIDE = 16      # 2nd-half steps with ||Dv_s|| <= (6.27) read pointwise   (row 0)
+M_VELOCITY_ERROR_MAX = 17   # max ||v_s_hat - v_s||, second half                  (row 0)
+M_GRADIENT_NORM_MIN = 18    # min ||G||, second half (valid once M_HALF_STEPS > 0) (row 0)
+M_COUNT = 19
 
 
 @nb.njit(cache=True)
@@ -120,11 +161,27 @@ def _source_velocity_used(state, p):
 
 
 @nb.njit(cache=True)
-def _closed_loop(state, noise, p, xs, ys, fm, u, sig, out):
-    """One evaluation of the closed loop at ``state`` (N, S_COUNT).
+def _acting_leader(p, t):
+    """Index of the UAV that leads at step start time t [s]: 0, or the successor once the
+    leader is lost (t >= t_loss)."""
+    if p[P_LEADER_LOSS_TIME] >= 0.0 and t >= p[P_LEADER_LOSS_TIME]:
+        return int(p[P_SUCCESSOR])
+    return 0
+
+
+@nb.njit(cache=True)
+def _is_lost(leader, i):
+    """True for UAV i frozen by the leader loss (the old leader 0, once another UAV leads)."""
+    return i == 0 and leader != 0
+
+
+@nb.njit(cache=True)
+def _closed_loop(state, noise, p, leader, xs, ys, fm, lx, ly, lf, u, sig, out):
+    """One evaluation of the closed loop at ``state`` (N, S_COUNT) with UAV ``leader`` leading.
 
     Fills the applied heading rates ``u`` (N,), the signals ``sig`` (N, R_COUNT) and the
-    state derivative ``out`` (N, S_COUNT). ``xs, ys, fm`` (N,) are work arrays.
+    state derivative ``out`` (N, S_COUNT). ``xs, ys, fm`` (N,) are work arrays (per UAV),
+    ``lx, ly, lf`` (N,) the active UAVs' positions and readings, the leader first, for (6.4).
     """
     n = state.shape[0]
     kind = int(p[P_FIELD_KIND])
@@ -143,43 +200,68 @@ def _closed_loop(state, noise, p, xs, ys, fm, u, sig, out):
         fm[i] = f_true + noise[i]
         sig[i, R_FIELD] = f_true
         sig[i, R_FIELD_MEASURED] = fm[i]
-    # 2. gradient at the leader
-    tgx, tgy = field_gradient(kind, fpar, xs[0] - src_x, ys[0] - src_y)
+    # 2. gradient at the leader, from the active UAVs (the leader first, then index order)
+    lx[0], ly[0], lf[0] = xs[leader], ys[leader], fm[leader]
+    m = 1
+    for i in range(n):
+        if i != leader and not _is_lost(leader, i):
+            lx[m], ly[m], lf[m] = xs[i], ys[i], fm[i]
+            m += 1
+    tgx, tgy = field_gradient(kind, fpar, xs[leader] - src_x, ys[leader] - src_y)
     if int(p[P_GRADIENT_MODE]) == GRADIENT_TRUE:
         gx, gy, rcond, gstat = tgx, tgy, 1.0, GRADIENT_OK
     else:
-        gx, gy, rcond, gstat = least_squares_gradient(xs, ys, fm)
+        gx, gy, rcond, gstat = least_squares_gradient(lx[:m], ly[:m], lf[:m])
     # 3.-4. leader
     vsx, vsy = _source_velocity_used(state, p)
-    psi1 = state[0, S_PSI]
-    _, chi1, lam = leader_relative_motion(v1, psi1, vsx, vsy)
-    chi1_d = desired_relative_course(gx, gy, fm[0], p[P_DESIRED_LEVEL])
+    psi1 = state[leader, S_PSI]
+    v1r, chi1, lam = leader_relative_motion(v1, psi1, vsx, vsy)
+    chi1_d = desired_relative_course(gx, gy, fm[leader], p[P_DESIRED_LEVEL])
     u1_cmd = leader_heading_rate(chi1, chi1_d, lam, p[P_LEADER_COURSE_RATE],
                                  p[P_SATURATION_SLOPE], w_max)
     _, u1 = constrain_inputs(v1, u1_cmd, v1, v1, w_max)
-    u[0] = u1
-    # 5. followers
-    for i in range(1, n):
-        xi1 = xs[i] - xs[0]
-        yi1 = ys[i] - ys[0]
+    u[leader] = u1
+    sig[leader, R_ROLE] = ROLE_LEADER
+    sig[leader, R_AIRSPEED] = v1
+    sig[leader, R_RELATIVE_COURSE] = chi1
+    sig[leader, R_LEADER_DISTANCE] = 0.0
+    sig[leader, R_LYAPUNOV] = 0.0
+    # 5. followers (and the frozen old leader)
+    for i in range(n):
+        if i == leader:
+            continue
+        if _is_lost(leader, i):
+            u[i] = 0.0
+            sig[i, R_ROLE] = ROLE_LOST
+            sig[i, R_AIRSPEED] = 0.0
+            sig[i, R_RELATIVE_COURSE] = math.nan
+            sig[i, R_LEADER_DISTANCE] = math.nan
+            sig[i, R_LYAPUNOV] = math.nan
+            continue
+        xi1 = xs[i] - xs[leader]
+        yi1 = ys[i] - ys[leader]
         ui_cmd = saturated_follower_heading_rate(xi1, yi1, vi, state[i, S_PSI], v1, psi1, u1, rc,
                                                  p[P_RATE_MARGIN], p[P_FORMATION_GAIN], w_max)
         _, u[i] = constrain_inputs(vi, ui_cmd, vi, vi, w_max)
         _, chi_i = follower_relative_motion(vi, state[i, S_PSI], v1, psi1)
+        sig[i, R_ROLE] = ROLE_FOLLOWER
+        sig[i, R_AIRSPEED] = vi
         sig[i, R_RELATIVE_COURSE] = chi_i
         sig[i, R_LEADER_DISTANCE] = math.hypot(xi1, yi1)
         sig[i, R_LYAPUNOV] = formation_lyapunov(xi1, yi1, chi_i, rc)
-    # 6. rates
+    # 6. rates (a frozen UAV's are 0)
     for i in range(n):
         for c in range(S_COUNT):
             out[i, c] = 0.0
-        v = v1 if i == 0 else vi
+        if _is_lost(leader, i):
+            continue
+        v = v1 if i == leader else vi
         out[i, S_X], out[i, S_Y], out[i, S_PSI] = unicycle_rates(v, state[i, S_PSI], u[i], 0.0, 0.0)
     out[0, S_SOURCE_X] = p[P_SOURCE_VX]
     out[0, S_SOURCE_Y] = p[P_SOURCE_VY]
     if int(p[P_VELOCITY_MODE]) == VELOCITY_OBSERVER:
         out[0, S_F_HAT], out[0, S_VSX_HAT], out[0, S_VSY_HAT] = observer_rates(
-            v1 * math.cos(psi1), v1 * math.sin(psi1), fm[0], gx, gy, state[0, S_F_HAT],
+            v1 * math.cos(psi1), v1 * math.sin(psi1), fm[leader], gx, gy, state[0, S_F_HAT],
             state[0, S_VSX_HAT], state[0, S_VSY_HAT], p[P_LINEAR_GAIN], p[P_SIGN_GAIN])
     # signals
     for i in range(n):
@@ -187,9 +269,6 @@ def _closed_loop(state, noise, p, xs, ys, fm, u, sig, out):
         sig[i, R_Y] = ys[i]
         sig[i, R_PSI] = wrap_to_pi(state[i, S_PSI])
         sig[i, R_HEADING_RATE] = u[i]
-    sig[0, R_RELATIVE_COURSE] = chi1
-    sig[0, R_LEADER_DISTANCE] = 0.0
-    sig[0, R_LYAPUNOV] = 0.0
     sig[0, R_F_HAT] = state[0, S_F_HAT]
     sig[0, R_GX] = gx
     sig[0, R_GY] = gy
@@ -202,11 +281,18 @@ def _closed_loop(state, noise, p, xs, ys, fm, u, sig, out):
     sig[0, R_SOURCE_X] = src_x
     sig[0, R_SOURCE_Y] = src_y
     sig[0, R_DESIRED_COURSE] = chi1_d
+    sig[0, R_LEADER_INDEX] = leader
+    sig[0, R_LEADER_FIELD] = sig[leader, R_FIELD]
+    sig[0, R_LEADER_X] = xs[leader]
+    sig[0, R_LEADER_Y] = ys[leader]
+    sig[0, R_LEADER_PSI] = sig[leader, R_PSI]
+    sig[0, R_LEADER_RELATIVE_SPEED] = v1r
 
 
 @nb.njit(cache=True)
-def _update_metrics(sig, p, half, late, m):
-    """Fold the signals of one step into the streaming metrics ``m`` (N, M_COUNT)."""
+def _update_metrics(sig, p, t, half, late, m):
+    """Fold the signals of one step (start time t [s]) into the streaming metrics ``m``
+    (N, M_COUNT). Leader quantities are the acting leader's (row-0 ``R_LEADER_*`` signals)."""
     n = sig.shape[0]
     w_max = p[P_MAX_HEADING_RATE]
     for i in range(n):
@@ -215,7 +301,7 @@ def _update_metrics(sig, p, half, late, m):
             m[i, M_SATURATED_STEPS] += 1.0
         if half:
             m[i, M_HALF_STEPS] += 1.0
-        if late:
+        if late and (i == 0 or sig[i, R_ROLE] == ROLE_FOLLOWER):
             m[i, M_LATE_STEPS] += 1.0
             if i > 0:
                 e = sig[i, R_LEADER_DISTANCE] - p[P_FORMATION_RADIUS]
@@ -223,16 +309,45 @@ def _update_metrics(sig, p, half, late, m):
                 m[i, M_RADIUS_MAX] = max(m[i, M_RADIUS_MAX], abs(e))
     if sig[0, R_GRADIENT_STATUS] != GRADIENT_OK:
         m[0, M_ILL_CONDITIONED] += 1.0
+    f1 = sig[0, R_LEADER_FIELD]
+    fd = p[P_DESIRED_LEVEL]
+    e = f1 - fd
+    t_loss = p[P_LEADER_LOSS_TIME]
+    if t_loss >= 0.0 and 0.5 * t_loss <= t < t_loss:
+        m[0, M_PRE_FAULT_STEPS] += 1.0
+        m[0, M_PRE_FAULT_LEVEL_SQ] += e * e
+    if late:
+        m[0, M_LATE_LEVEL_SQ] += e * e
     if half:
-        e = sig[0, R_FIELD] - p[P_DESIRED_LEVEL]
         m[0, M_LEVEL_SQ] += e * e
         ge = math.hypot(sig[0, R_GX] - sig[0, R_TRUE_GX], sig[0, R_GY] - sig[0, R_TRUE_GY])
         m[0, M_GRADIENT_ERROR] += ge
         m[0, M_GRADIENT_ERROR_MAX] = max(m[0, M_GRADIENT_ERROR_MAX], ge)
-        m[0, M_SOURCE_DISTANCE] += math.hypot(sig[0, R_X] - sig[0, R_SOURCE_X],
-                                              sig[0, R_Y] - sig[0, R_SOURCE_Y])
-        m[0, M_VELOCITY_ERROR] += math.hypot(sig[0, R_VSX_HAT] - p[P_SOURCE_VX],
-                                             sig[0, R_VSY_HAT] - p[P_SOURCE_VY])
+        m[0, M_SOURCE_DISTANCE] += math.hypot(sig[0, R_LEADER_X] - sig[0, R_SOURCE_X],
+                                              sig[0, R_LEADER_Y] - sig[0, R_SOURCE_Y])
+        vsx, vsy = p[P_SOURCE_VX], p[P_SOURCE_VY]
+        dv = math.hypot(sig[0, R_VSX_HAT] - vsx, sig[0, R_VSY_HAT] - vsy)
+        m[0, M_VELOCITY_ERROR] += dv
+        m[0, M_VELOCITY_ERROR_MAX] = max(m[0, M_VELOCITY_ERROR_MAX], dv)
+        g_norm = math.hypot(sig[0, R_GX], sig[0, R_GY])
+        if m[0, M_HALF_STEPS] == 1.0 or g_norm < m[0, M_GRADIENT_NORM_MIN]:
+            m[0, M_GRADIENT_NORM_MIN] = g_norm
+        b = level_error_bound(f1, fd, math.hypot(sig[0, R_TRUE_GX], sig[0, R_TRUE_GY]), g_norm,
+                              ge, dv, sig[0, R_LEADER_RELATIVE_SPEED])
+        if abs(e) <= b:
+            m[0, M_LEVEL_INSIDE] += 1.0
+        if dv <= velocity_error_bound(ge, p[P_LEADER_AIRSPEED], math.hypot(vsx, vsy), g_norm):
+            m[0, M_VELOCITY_INSIDE] += 1.0
+
+
+@nb.njit(cache=True)
+def _hand_over(state, noise, p, leader):
+    """Leader loss, at the first step of the new leader: f_hat restarts at the successor's
+    measured reading (the start's rule), v_s_hat carries over (module docstring)."""
+    kind = int(p[P_FIELD_KIND])
+    fpar = p[P_FIELD_PARAMS:P_FIELD_PARAMS + FIELD_N_PARAMS]
+    state[0, S_F_HAT] = field_value(kind, fpar, state[leader, S_X] - state[0, S_SOURCE_X],
+                                    state[leader, S_Y] - state[0, S_SOURCE_Y]) + noise[leader]
 
 
 @nb.njit(cache=True)
@@ -248,6 +363,9 @@ def _simulate_run(state, p, seed, dt, n_steps, record_every, rec, m, fail):
     xs = np.empty(n)
     ys = np.empty(n)
     fm = np.empty(n)
+    lx = np.empty(n)
+    ly = np.empty(n)
+    lf = np.empty(n)
     u = np.empty(n)
     noise = np.zeros(n)
     sig = np.empty((n, R_COUNT))
@@ -256,15 +374,21 @@ def _simulate_run(state, p, seed, dt, n_steps, record_every, rec, m, fail):
     half_start = n_steps // 2
     late_start = int(math.ceil(0.8 * n_steps))
     i_rec = 0
+    leader = 0
     if not all_finite(state):
         return _report_nonfinite(state, 0.0, fail)
     for step in range(n_steps + 1):
         t = step * dt
         for i in range(n):
             noise[i] = np.random.normal(0.0, sigma) if sigma > 0.0 else 0.0
-        _closed_loop(state, noise, p, xs, ys, fm, u, sig, k1)
+        now = _acting_leader(p, t)
+        if now != leader:
+            leader = now
+            if int(p[P_VELOCITY_MODE]) == VELOCITY_OBSERVER:
+                _hand_over(state, noise, p, leader)
+        _closed_loop(state, noise, p, leader, xs, ys, fm, lx, ly, lf, u, sig, k1)
         if step < n_steps:
-            _update_metrics(sig, p, step >= half_start, step >= late_start, m)
+            _update_metrics(sig, p, t, step >= half_start, step >= late_start, m)
         if (record_every > 0 and step % record_every == 0) or (record_every <= 0
                                                                 and step == n_steps):
             if i_rec < rec.shape[0]:
@@ -273,11 +397,11 @@ def _simulate_run(state, p, seed, dt, n_steps, record_every, rec, m, fail):
         if step == n_steps:
             break
         rk4_stage(state, k1, 0.5 * dt, tmp)
-        _closed_loop(tmp, noise, p, xs, ys, fm, u, sig_scratch, k2)
+        _closed_loop(tmp, noise, p, leader, xs, ys, fm, lx, ly, lf, u, sig_scratch, k2)
         rk4_stage(state, k2, 0.5 * dt, tmp)
-        _closed_loop(tmp, noise, p, xs, ys, fm, u, sig_scratch, k3)
+        _closed_loop(tmp, noise, p, leader, xs, ys, fm, lx, ly, lf, u, sig_scratch, k3)
         rk4_stage(state, k3, dt, tmp)
-        _closed_loop(tmp, noise, p, xs, ys, fm, u, sig_scratch, k4)
+        _closed_loop(tmp, noise, p, leader, xs, ys, fm, lx, ly, lf, u, sig_scratch, k4)
         rk4_update(state, k1, k2, k3, k4, dt)
         if not all_finite(state):
             return _report_nonfinite(state, t + dt, fail)
@@ -313,6 +437,21 @@ def simulate_seeking_batch(state, params, seeds, dt, n_steps, record_every, rec,
 
 # --- Python side -----------------------------------------------------------------------------------
 @dataclass(frozen=True)
+class LeaderLoss:
+    """The leader (UAV 0) stops at ``time`` [s]; UAV ``SUCCESSOR`` takes over (module docstring)."""
+
+    time: float                               # t_loss [s], >= 0
+
+
+@dataclass(frozen=True)
+class SeekingFaults:
+    """Injected faults of the seeking loop (reliability). Any object with these attributes
+    works (the scenario file's ``[faults]`` model is passed as is)."""
+
+    leader_loss: LeaderLoss | None = None
+
+
+@dataclass(frozen=True)
 class SeekingConfig:
     """Parameters of the chapter-6 closed loop; defaults = Table 6.1, scenario two (r_c = 100 m).
 
@@ -344,6 +483,7 @@ class SeekingConfig:
     measurement_noise_std: float = 0.0        # std of the noise on every reading f [fu]
     dt: float = 0.01                          # RK4 step [s]
     duration: float = 1000.0                  # simulated time [s]
+    faults: SeekingFaults | None = None       # injected faults; None: none
 
     def __post_init__(self):
         positive = ("leader_airspeed", "follower_airspeed", "leader_course_rate",
@@ -373,6 +513,16 @@ class SeekingConfig:
         for name in ("source_initial_position", "source_velocity", "observer_initial_velocity"):
             if len(getattr(self, name)) != 2:
                 raise ValueError(f"{name} must have 2 entries")
+        t_loss = self.leader_loss_time
+        if t_loss is not None and not (math.isfinite(t_loss) and 0.0 <= t_loss < self.duration):
+            raise ValueError(f"faults.leader_loss.time = {t_loss!r} s must be in [0, duration = "
+                             f"{self.duration!r}) s")
+
+    @property
+    def leader_loss_time(self):
+        """t_loss [s] of the leader loss, or None."""
+        loss = getattr(self.faults, "leader_loss", None)
+        return None if loss is None else float(loss.time)
 
     @property
     def n_steps(self):
@@ -409,6 +559,9 @@ class SeekingConfig:
         kind, fpar = self.field_params()
         p[P_FIELD_KIND] = kind
         p[P_FIELD_PARAMS:P_FIELD_PARAMS + FIELD_N_PARAMS] = fpar
+        t_loss = self.leader_loss_time
+        p[P_LEADER_LOSS_TIME] = -1.0 if t_loss is None else t_loss
+        p[P_SUCCESSOR] = SUCCESSOR
         return p
 
 
@@ -451,17 +604,23 @@ def initial_state(config, initial_positions, initial_headings):
     return state
 
 
-def simulate_seeking(config, initial_positions, initial_headings, seed=0, record_every=1):
+def simulate_seeking(config, initial_positions, initial_headings, seed=0, record_every=1,
+                     params=None, seeds=None):
     """Simulate B runs of cooperative moving-source seeking; returns a ``SimulationResult``.
 
     Parameters
     ----------
     config : SeekingConfig.
-    initial_positions : (B, N, 2) or (N, 2) [m], UAV 0 = leader, N >= 3.
+    initial_positions : (B, N, 2) or (N, 2) [m], UAV 0 = leader, N >= 3 (N >= 4 with a
+        leader loss: the n - 1 remaining UAVs estimate G).
     initial_headings : (B, N) or (N,) [rad].
     seed : int, root of the per-run seeds (``run_seeds``).
     record_every : record every k-th step (k >= 1, the initial state included); 0 = only the
         final state. Metrics are computed over every step regardless.
+    params : (B, P_COUNT) per-run parameter rows (e.g. one source velocity per run, columns
+        ``P_SOURCE_VX/VY``); default ``config.parameter_row()`` for every run. The caller keeps
+        them consistent (||v_s|| < v_1 is not re-checked per row).
+    seeds : (B,) int64 kernel seeds; default ``run_seeds(seed, B)``.
 
     Signals (time-major, SI units): ``position`` (T, B, N, 2) [m], ``heading`` (T, B, N) [rad],
     ``heading_rate`` (applied) [rad/s], ``field_value`` (true f) and ``field_measured`` [fu],
@@ -471,22 +630,42 @@ def simulate_seeking(config, initial_positions, initial_headings, seed=0, record
     ``source_velocity_estimate`` (the v_s_hat the laws used) [m/s], ``source_position`` [m],
     ``level_error`` f_1 - f_d (true f_1) [fu], ``leader_source_distance`` [m],
     ``desired_relative_course`` chi_1^d [rad]; followers (T, B, N-1): ``leader_follower_distance``
-    [m], ``formation_lyapunov`` V of (6.46) [m^2].
+    [m], ``formation_lyapunov`` V of (6.46) [m^2] (NaN while the UAV is not a follower).
+    Per UAV (T, B, N): ``airspeed`` [m/s] (0 while frozen), ``role`` (ROLE_*). Leader ones refer
+    to the *acting* leader (UAV 0, or the successor after a leader loss): ``leader_index``,
+    ``leader_position`` [m], ``leader_heading`` [rad], ``leader_field_value`` f_1 [fu],
+    ``leader_relative_speed`` v_1r [m/s]; ``level_error`` and ``leader_source_distance`` too.
 
     Metrics (over every step; "second half" = t >= duration/2, "late" = last 20 %):
     ``level_error_rms`` (B,) [fu], ``gradient_error_mean`` / ``gradient_error_max`` (B,) [fu/m],
     ``leader_source_distance_mean_m`` (B,), ``velocity_estimate_error_mean`` (B,) [m/s] (second
     half); ``formation_radius_error_m`` (B, N-1) RMS of d_i1 - r_c and
     ``formation_radius_error_max_m`` (B, N-1) (late); ``heading_rate_saturated_fraction``
-    (B, N); ``gradient_ill_conditioned_fraction`` (B,).
+    (B, N); ``gradient_ill_conditioned_fraction`` (B,). Pointwise bounds over the second half
+    (every step): ``level_error_inside_region_fraction`` (B,) (|f_1 - f_d| <= the region after
+    (6.35), ``guidance.level.level_error_bound`` at each step), ``velocity_error_inside_pointwise_
+    bound_fraction`` (B,) ((6.27) with ||Delta G(t)||, ||G(t)||), ``velocity_error_max`` (B,)
+    [m/s], ``gradient_estimate_norm_min`` (B,) [fu/m], ``velocity_error_bound`` (B,) [m/s] ((6.27)
+    with sup ||Delta G|| and min ||G|| of the second half). Leader loss: ``level_error_rms_pre_
+    fault`` (B,) [fu] over [t_loss / 2, t_loss) (NaN without the fault); ``level_error_rms_late``
+    (B,) [fu] over the last 20 %. ``raw`` (B, N, M_COUNT): the kernel's metric sums.
     """
     if record_every < 0:
         raise ValueError("record_every must be >= 0")
     state = initial_state(config, initial_positions, initial_headings)
     b, n, _ = state.shape
+    if config.leader_loss_time is not None and n < SUCCESSOR + 3:
+        raise ValueError(f"faults.leader_loss needs N >= 4 UAVs (the N - 1 remaining ones estimate "
+                         f"G, n >= 3 of §6.2.1), got N = {n}")
     n_steps = config.n_steps
-    params = np.tile(config.parameter_row(), (b, 1))
-    seeds = run_seeds(seed, b)
+    if params is None:
+        params = np.tile(config.parameter_row(), (b, 1))
+    params = np.ascontiguousarray(params, dtype=float)
+    if params.shape != (b, P_COUNT):
+        raise ValueError(f"params must be (B, P_COUNT) = ({b}, {P_COUNT}), got {params.shape}")
+    seeds = run_seeds(seed, b) if seeds is None else np.ascontiguousarray(seeds, dtype=np.int64)
+    if seeds.shape != (b,):
+        raise ValueError(f"seeds must be (B,) = ({b},), got {seeds.shape}")
     if record_every > 0:
         rec_steps = np.arange(0, n_steps + 1, record_every)
     else:
@@ -497,10 +676,10 @@ def simulate_seeking(config, initial_positions, initial_headings, seed=0, record
     fail = np.full((b, 3), np.nan)
     simulate_seeking_batch(state, params, seeds, config.dt, n_steps, int(record_every), rec,
                            metrics, status, fail)
-    return _assemble(config, rec, rec_steps, metrics, status, fail, state)
+    return _assemble(config, rec, rec_steps, metrics, status, fail, state, params)
 
 
-def _assemble(config, rec, rec_steps, metrics, status, fail, final_state):
+def _assemble(config, rec, rec_steps, metrics, status, fail, final_state, params):
     """Named signals and metrics from the kernel's arrays."""
     lead = slice(0, 1)
     fol = slice(1, None)
@@ -510,8 +689,9 @@ def _assemble(config, rec, rec_steps, metrics, status, fail, final_state):
 
     grad_err = np.hypot(rec[:, :, lead, R_GX] - rec[:, :, lead, R_TRUE_GX],
                         rec[:, :, lead, R_GY] - rec[:, :, lead, R_TRUE_GY])
-    src_dist = np.hypot(rec[:, :, lead, R_X] - rec[:, :, lead, R_SOURCE_X],
-                        rec[:, :, lead, R_Y] - rec[:, :, lead, R_SOURCE_Y])
+    src_dist = np.hypot(rec[:, :, lead, R_LEADER_X] - rec[:, :, lead, R_SOURCE_X],
+                        rec[:, :, lead, R_LEADER_Y] - rec[:, :, lead, R_SOURCE_Y])
+    following = rec[:, :, fol, R_ROLE] == ROLE_FOLLOWER
     table = {
         "position": ("m", vec(R_X, R_Y, slice(None)), "UAV inertial position (x east, y north)"),
         "heading": ("rad", rec[..., R_PSI], "heading psi, wrapped to [-pi, pi)"),
@@ -528,13 +708,23 @@ def _assemble(config, rec, rec_steps, metrics, status, fail, final_state):
         "source_velocity_estimate": ("m/s", vec(R_VSX_HAT, R_VSY_HAT, lead),
                                      "v_s_hat used by the laws, eq. (6.21)"),
         "source_position": ("m", vec(R_SOURCE_X, R_SOURCE_Y, lead), "source position r_s"),
-        "level_error": ("fu", rec[:, :, lead, R_FIELD] - config.desired_level,
-                        "f_1 - f_d, eq. (6.33)"),
+        "level_error": ("fu", rec[:, :, lead, R_LEADER_FIELD] - config.desired_level,
+                        "f_1 - f_d at the acting leader, eq. (6.33)"),
         "leader_source_distance": ("m", src_dist, "||r_1 - r_s||"),
         "desired_relative_course": ("rad", rec[:, :, lead, R_DESIRED_COURSE],
                                     "chi_1^d, eq. (6.32)"),
-        "leader_follower_distance": ("m", rec[:, :, fol, R_LEADER_DISTANCE], "||r_i - r_1||"),
-        "formation_lyapunov": ("m^2", rec[:, :, fol, R_LYAPUNOV], "V of eq. (6.46)"),
+        "leader_follower_distance": ("m", np.where(following, rec[:, :, fol, R_LEADER_DISTANCE],
+                                                   np.nan), "||r_i - r_1|| (NaN: not a follower)"),
+        "formation_lyapunov": ("m^2", np.where(following, rec[:, :, fol, R_LYAPUNOV], np.nan),
+                               "V of eq. (6.46) (NaN: not a follower)"),
+        "airspeed": ("m/s", rec[..., R_AIRSPEED], "airspeed (v_1 leading, v_i following, 0 frozen)"),
+        "role": ("-", rec[..., R_ROLE], "0 leader, 1 follower, 2 lost (frozen)"),
+        "leader_index": ("-", rec[:, :, lead, R_LEADER_INDEX], "index of the acting leader"),
+        "leader_position": ("m", vec(R_LEADER_X, R_LEADER_Y, lead), "acting leader's position"),
+        "leader_heading": ("rad", rec[:, :, lead, R_LEADER_PSI], "acting leader's heading"),
+        "leader_field_value": ("fu", rec[:, :, lead, R_LEADER_FIELD], "true f_1 at the acting leader"),
+        "leader_relative_speed": ("m/s", rec[:, :, lead, R_LEADER_RELATIVE_SPEED],
+                                  "v_1r of (6.29) w.r.t. v_s_hat"),
     }
     signals = {k: Signal(k, u, v, d) for k, (u, v, d) in table.items()}
     m = metrics
@@ -551,6 +741,19 @@ def _assemble(config, rec, rec_steps, metrics, status, fail, final_state):
             "formation_radius_error_max_m": np.where(late > 0, m[:, 1:, M_RADIUS_MAX], np.nan),
             "heading_rate_saturated_fraction": m[:, :, M_SATURATED_STEPS] / m[:, :, M_STEPS],
             "gradient_ill_conditioned_fraction": m[:, 0, M_ILL_CONDITIONED] / m[:, 0, M_STEPS],
+            "level_error_inside_region_fraction": m[:, 0, M_LEVEL_INSIDE] / half,
+            "velocity_error_inside_pointwise_bound_fraction": m[:, 0, M_VELOCITY_INSIDE] / half,
+            "velocity_error_max": np.where(half > 0, m[:, 0, M_VELOCITY_ERROR_MAX], np.nan),
+            "gradient_estimate_norm_min": np.where(half > 0, m[:, 0, M_GRADIENT_NORM_MIN], np.nan),
+            "velocity_error_bound": np.array([
+                velocity_error_bound(m[i, 0, M_GRADIENT_ERROR_MAX], params[i, P_LEADER_AIRSPEED],
+                                     math.hypot(params[i, P_SOURCE_VX], params[i, P_SOURCE_VY]),
+                                     m[i, 0, M_GRADIENT_NORM_MIN]) if half[i] > 0 else np.nan
+                for i in range(m.shape[0])]),
+            "level_error_rms_pre_fault": np.sqrt(m[:, 0, M_PRE_FAULT_LEVEL_SQ]
+                                                 / m[:, 0, M_PRE_FAULT_STEPS]),
+            "level_error_rms_late": np.sqrt(m[:, 0, M_LATE_LEVEL_SQ] / m[:, 0, M_LATE_STEPS]),
+            "raw": m.copy(),
         }
     failures = []
     for bb in range(status.shape[0]):
