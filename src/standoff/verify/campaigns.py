@@ -566,16 +566,106 @@ REGION37 = Campaign(
 
 # --- ch6 -------------------------------------------------------------------------------------
 
+CH6_SCENARIO = "ch6.s2"     # Table 6.1, r_c = 100 m, observer (6.16)/(6.21), 2000 s, dt = 0.01 s
+CH6_SPEED_FRACTION = 0.8    # ||v_s|| ~ v_1 U[0, 0.8): Assumption 6.2 (||v_s|| < v_1) with margin
+CH6_R0 = (500.0, 1000.0)    # leader's start distance from the source's start [m]
+#: The s2 follower offsets from the leader [m] (§6.4: (600, 700), (600, 600), (650, 500),
+#: (700, 500) around the leader at (500, 600)); the formation is translated, not redrawn.
+CH6_OFFSETS = ((100.0, 100.0), (100.0, 0.0), (150.0, -100.0), (200.0, -100.0))
+CH6_LEVEL_FRACTION = 0.95   # held (i): |f_1 - f_d| inside the region for >= 95 % of the 2nd half
+
+
+def _ch6_draw(rng, n):
+    from ..simulation.seeking import SeekingConfig
+
+    v1 = SeekingConfig.leader_airspeed
+    speed = v1 * CH6_SPEED_FRACTION * rng.uniform(0.0, 1.0, n)
+    ang = rng.uniform(-math.pi, math.pi, n)
+    r0 = rng.uniform(CH6_R0[0], CH6_R0[1], n)
+    th = rng.uniform(-math.pi, math.pi, n)
+    psi = rng.uniform(-math.pi, math.pi, (n, 1 + len(CH6_OFFSETS)))
+    off = np.array(((0.0, 0.0),) + CH6_OFFSETS)
+    x = r0[:, None] * np.cos(th)[:, None] + off[None, :, 0]
+    y = r0[:, None] * np.sin(th)[:, None] + off[None, :, 1]
+    return {"vsx": speed * np.cos(ang), "vsy": speed * np.sin(ang), "x": x, "y": y, "psi": psi,
+            "r0": r0}
+
+
+def _ch6_sets(case):
+    n = len(case["psi"])
+    sets = [f"source_velocity={_vec(case['vsx'], case['vsy'])}"]
+    for i in range(n):
+        sets += [f"uavs[{i}].position={_vec(case['x'][i], case['y'][i])}",
+                 f"uavs[{i}].heading={fmt(case['psi'][i])}"]
+    return sets
+
+
+def _ch6_evaluate(cases):
+    from ..simulation import seeking as sk
+
+    base = _load(CH6_SCENARIO, [])
+    cfg = base.to_config()
+    b = cases["vsx"].shape[0]
+    params = np.tile(cfg.parameter_row(), (b, 1))
+    params[:, sk.P_SOURCE_VX] = cases["vsx"]
+    params[:, sk.P_SOURCE_VY] = cases["vsy"]
+    for col, value in cases.get("_param_overrides", {}).items():
+        params[:, int(col)] = value
+    pos = np.stack([np.asarray(cases["x"], float), np.asarray(cases["y"], float)], axis=-1)
+    seeds = np.full(b, sk.run_seeds(base.seed, 1)[0], dtype=np.int64)
+    res = sk.simulate_seeking(cfg, pos, np.asarray(cases["psi"], float), record_every=0,
+                              params=params, seeds=seeds)
+    m = res.metrics
+    level = m["level_error_inside_region_fraction"]
+    bound = m["velocity_error_bound"]
+    err = m["velocity_error_max"]
+    margin = np.minimum(level - CH6_LEVEL_FRACTION, 1.0 - err / bound)
+    return {"margin": np.where(res.status == 0, margin, np.nan),
+            "level_inside_fraction": level,
+            "velocity_error_max_m_s": err, "velocity_bound_m_s": bound,
+            "velocity_inside_pointwise_fraction": m["velocity_error_inside_pointwise_bound_fraction"],
+            "level_error_rms_fu": m["level_error_rms"],
+            "gradient_norm_min": m["gradient_estimate_norm_min"],
+            "source_speed_m_s": np.hypot(cases["vsx"], cases["vsy"])}
+
+
+def _ch6_replay(case):
+    return _command(CH6_SCENARIO, _ch6_sets(case))
+
+
 CH6 = Campaign(
     id="ch6.region",
-    statement="§6.3: the level error |f_1 - f_d| ends in the region after (6.35) and the source "
-              "velocity error obeys (6.27)",
-    proven=True, distribution="random source velocities and starts (not run)",
-    held_definition="-", draw=None, evaluate=None, replay=None,
-    unavailable="simulation.seeking.simulate_seeking takes one SeekingConfig per call (no "
-                "per-run parameter rows) and its per-run metrics are averages, not the pointwise "
-                "quantities (f_1, ||grad f||, ||Delta G||, ||Delta v_s||, v_1r) the region and "
-                "(6.27) need; not wired in this round")
+    statement="§6.3: (i) the level error |f_1 - f_d| stays in the region after (6.35) and (ii) the "
+              "source-velocity error obeys (6.27), ||Delta v_s|| <= 2 ||Delta G||_inf (v_1 + "
+              "||v_s||) / min ||G||, once the observer (6.16)/(6.21) and the leader laws "
+              "(6.32)-(6.38) have converged (second half of the run). The thesis's proofs "
+              "assume Assumption 6.3 (-delta_1 <= Lambda(H) <= -delta_2 < 0), which the §6.4 "
+              "tanh field violates (lambda_max > 0 everywhere for beta = 1, docs/ch6.md), and "
+              "(6.22) k >= ||Delta G||_inf (v_1 + ||v_s||), which k = 0.4 does not meet while the "
+              "followers bunch; and the sign term of (6.16) leaves a dead zone (|G . Delta v_s + "
+              "Delta G . (r_1' - v_s)| < k is never corrected). Measured (docs/ch6.md): the runs that "
+              "fail have ||v_s|| > 0.65 v_1; the observer (6.21), unbounded unlike (3.26), "
+              "overshoots to ||v_s_hat|| = 0.88-1.14 v_1 during the approach and the leader, "
+              "which steers relative to v_s_hat (6.28)-(6.31), closes slowly (the level is reached "
+              "after 1400 s, so the second half still holds the approach) or never: with "
+              "||v_s_hat|| = 9.1 m/s > v_1 it chases a faster phantom, drifts away, ||G|| falls to "
+              "0.005 fu/m and the dead zone freezes v_s_hat at the wrong value",
+    proven=True,
+    distribution="ch6.s2 (Table 6.1: v_1 = 8, v_i = 20 m/s, r_c = 100 m, k = 0.4, L = 1, tanh "
+                 "field f_max = 800, alpha = 1/1600, beta = 1, f_d = 600, source from (0, 0), "
+                 "v_s_hat(0) = 0, no noise, 2000 s at dt = 0.01 s) with ||v_s|| ~ v_1 U[0, 0.8) "
+                 "in a uniform direction (Assumption 6.2); leader start at r0 ~ U[500, 1000] m "
+                 "from the source's start, bearing U[-pi, pi); the four followers at the s2 "
+                 "offsets from the leader ((100, 100), (100, 0), (150, -100), (200, -100) m); "
+                 "every heading U[-pi, pi) independently",
+    held_definition=f"(i) fraction of the second-half RK4 steps with |f_1 - f_d| <= "
+                    f"guidance.level.level_error_bound(f_1, f_d, ||grad f||, ||G||, ||Delta G||, "
+                    f"||Delta v_s||, v_1r) (pointwise, in the kernel) >= {CH6_LEVEL_FRACTION}; and "
+                    f"(ii) max over the second half of ||v_s_hat - v_s|| <= (6.27) "
+                    f"(estimators.source_velocity.velocity_error_bound) with sup ||Delta G|| and "
+                    f"min ||G|| over the second half (the thesis's reading); margin = min(fraction"
+                    f" - {CH6_LEVEL_FRACTION}, 1 - max ||Delta v_s|| / bound)",
+    draw=_ch6_draw, evaluate=_ch6_evaluate, replay=_ch6_replay, default_runs=24)
 
 CAMPAIGNS = {c.id: c for c in (THM31, LEM34, LEM33, OBS33, CH4_SAFE, CH4_EXIT, CH4_OPT, THM51,
                                CH6, REGION37)}
