@@ -22,6 +22,11 @@ def test_fault_scenarios_are_shipped():
             "faults.ch5_uav_loss"} <= set(FAULTS)
 
 
+#: Claims measured not to hold, each with its analysis in the claim's note (docs/reliability.md):
+#: after the ch6 leader loss three followers estimate the gradient less well than four.
+NOT_REPRODUCED = {("faults.ch6_leader_loss", "level_error_recovery_ratio")}
+
+
 @pytest.mark.parametrize("sid", FAULTS)
 def test_fault_claims_hold(scenario_run, sid):
     srun = scenario_run(sid)
@@ -31,8 +36,12 @@ def test_fault_claims_hold(scenario_run, sid):
     others = {r: scenario_run(r).metrics for r in refs}
     results = evaluate(sc, srun.metrics, others)
     assert len(results) >= 3
-    bad = [(c.check, c.measured) for c in results if not c.holds]
+    bad = [(c.check, c.measured) for c, spec in zip(results, sc.claims)
+           if not c.holds and (sid, spec.metric) not in NOT_REPRODUCED]
     assert not bad, bad
+    for c, spec in zip(results, sc.claims):
+        if (sid, spec.metric) in NOT_REPRODUCED:
+            assert not c.holds and c.measured is not None and spec.note
 
 
 def test_stale_estimate_holds_t_hat(scenario_run):

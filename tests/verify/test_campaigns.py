@@ -2,6 +2,7 @@
 law is caught; cases do not depend on batching; replay commands reproduce the worst case; Dask
 gives the same results as one process (a real 2-worker LocalCluster)."""
 
+import dataclasses
 import json
 import shlex
 
@@ -40,8 +41,7 @@ def test_campaign_small_n(cid):
 
 
 def test_unavailable_campaign_is_reported():
-    c = vc.CAMPAIGNS["ch6.region"]
-    assert c.unavailable
+    c = dataclasses.replace(vc.THM31, unavailable="needs a kernel this build lacks")
     with pytest.raises(ValueError, match="unavailable"):
         cp.run_campaign(c, runs=1, progress=False)
 
@@ -99,13 +99,12 @@ def test_dask_local_cluster_matches_single_process():
 
 
 def test_verify_cli_writes_json(tmp_path, capsys):
-    rc = main(["verify", "ch4.optimal", "ch6.region", "--runs", "2", "--out", str(tmp_path)])
+    rc = main(["verify", "ch4.optimal", "--runs", "2", "--out", str(tmp_path)])
     assert rc == 0
     data = json.loads((tmp_path / "verification.json").read_text())
     rec = data["claims"]["ch4.optimal"]
     assert {"statement", "proven", "cases", "held", "worst", "replay"} <= set(rec)
     assert rec["cases"] == 2 and (tmp_path / rec["histogram"]).exists()
-    assert data["claims"]["ch6.region"]["unavailable"]
 
 
 @pytest.mark.parametrize("argv", [["verify", "nope"], ["verify", "--runs", "0"],

@@ -649,8 +649,9 @@ CH6 = Campaign(
               "which steers relative to v_s_hat (6.28)-(6.31), closes slowly (the level is reached "
               "after 1400 s, so the second half still holds the approach) or never: with "
               "||v_s_hat|| = 9.1 m/s > v_1 it chases a faster phantom, drifts away, ||G|| falls to "
-              "0.005 fu/m and the dead zone freezes v_s_hat at the wrong value",
-    proven=True,
+              "0.005 fu/m and the dead zone freezes v_s_hat at the wrong value. Not proven for this "
+              "field: the thesis's assumptions fail, so a failing case is a finding, not a refutation",
+    proven=False,
     distribution="ch6.s2 (Table 6.1: v_1 = 8, v_i = 20 m/s, r_c = 100 m, k = 0.4, L = 1, tanh "
                  "field f_max = 800, alpha = 1/1600, beta = 1, f_d = 600, source from (0, 0), "
                  "v_s_hat(0) = 0, no noise, 2000 s at dt = 0.01 s) with ||v_s|| ~ v_1 U[0, 0.8) "
