@@ -60,6 +60,7 @@ def gufunc_twin(kernel, signature, layout):
     first use, for laws that take an array argument."""
     return _UfuncTwin(kernel, [signature], layout)
 _F8_2 = "float64(float64,float64)"
+_TWO_PI = 2.0 * math.pi
 
 
 @nb.njit(cache=True)
@@ -69,8 +70,23 @@ def wrap_to_pi(angle):
     Guard: for an angle just below -pi (e.g. nextafter(-pi, -4)), ``(angle + pi) % 2 pi``
     rounds up to 2 pi and the difference to pi, outside the half-open interval; that one
     rounded case is mapped to -pi, the same angle. NaN and +-inf give NaN.
+
+    Evaluation: ``(angle + pi) mod 2 pi - pi`` with Python's floor modulo. For angle + pi in
+    [-2 pi, 4 pi) (every angle the simulators wrap: a heading, or a difference of two wrapped
+    angles) the modulo is done by one compare and at most one add, bit-identical to the float
+    modulo: fmod is exact there (x, or x - 2 pi exactly by Sterbenz's lemma), and Python's
+    sign fix is the same rounded x + 2 pi. Other angles take the float modulo itself.
     """
-    wrapped = (angle + math.pi) % (2.0 * math.pi) - math.pi
+    x = angle + math.pi
+    if 0.0 <= x < _TWO_PI:
+        m = x + 0.0                      # + 0.0: the modulo's zero is +0
+    elif _TWO_PI <= x < 2.0 * _TWO_PI:
+        m = x - _TWO_PI
+    elif -_TWO_PI <= x < 0.0:
+        m = x + _TWO_PI
+    else:
+        m = x % _TWO_PI
+    wrapped = m - math.pi
     if wrapped >= math.pi:
         return -math.pi
     return wrapped

@@ -9,8 +9,7 @@ import math
 
 import numba as nb
 
-from ..numerics import R_EPSILON, wrap_to_pi
-from ..numerics import ufunc_twin
+from ..numerics import R_EPSILON, ufunc_twin, wrap_to_pi
 
 _F8_3 = "float64(float64,float64,float64)"
 _F8_4 = "float64(float64,float64,float64,float64)"
@@ -23,22 +22,48 @@ def approach_angle(distance, standoff_radius):
 
 
 @nb.njit(cache=True)
+def approach_rotation(distance, standoff_radius):
+    """(cos phi, sin phi) of the approach angle phi = 2 arctan(r / r_d) of (3.1), without trigonometry.
+
+    phi is the argument of (r_d + i r)^2 = (r_d^2 - r^2) + i 2 r r_d, so
+    cos phi = (r_d^2 - r^2) / (r^2 + r_d^2) and sin phi = 2 r r_d / (r^2 + r_d^2)  [-]
+    (finite for r < 1e154 m).
+    """
+    r, rd = distance, standoff_radius
+    den = r * r + rd * rd
+    return (rd * rd - r * r) / den, 2.0 * r * rd / den
+
+
+@nb.njit(cache=True)
 def desired_course(x_r, y_r, course, standoff_radius):
     """Guidance law (3.1): chi_d = <theta + phi> [rad].
 
     theta = arctan2(y_r, x_r) if r > 0, and theta = chi (the current relative course)
     at r = 0 (r < R_EPSILON), as (3.1) defines; so chi_e = 0 on top of the target.
+    Evaluated as one arctangent: theta + phi is the argument of (x_r, y_r) rotated by phi
+    (``approach_rotation``).
     """
     r = math.hypot(x_r, y_r)
     if r < R_EPSILON:
         return wrap_to_pi(course)
-    return wrap_to_pi(math.atan2(y_r, x_r) + approach_angle(r, standoff_radius))
+    cos_phi, sin_phi = approach_rotation(r, standoff_radius)
+    return wrap_to_pi(math.atan2(y_r * cos_phi + x_r * sin_phi, x_r * cos_phi - y_r * sin_phi))
 
 
 @nb.njit(cache=True)
 def course_error(course, desired_course_):
     """Relative course error (3.4): chi_e = <chi - chi_d> in [-pi, pi) [rad]."""
     return wrap_to_pi(course - desired_course_)
+
+
+@nb.njit(cache=True)
+def _orbit_course_rate(distance, radial, tangential, sin_phi):
+    """(3.5) from r v_r cos(chi - theta) (``radial``) and r v_r sin(chi - theta) (``tangential``).
+
+    chi_e + phi = chi - theta, so (3.5) = (v_r / r) [sin(chi - theta) + sin phi cos(chi - theta)]
+    = (tangential + sin phi radial) / r^2 [rad/s].
+    """
+    return (tangential + sin_phi * radial) / (distance * distance)
 
 
 @nb.njit(cache=True)
@@ -49,19 +74,43 @@ def desired_course_rate(distance, relative_speed, course_error_, standoff_radius
     chi_d' = 4 v_r / r_d                                                 (3.6), r < R_EPSILON.
     (3.5) tends to (3.6) as r -> 0 with chi_e = 0; with chi_e != 0 it grows like 1/r and is
     bounded by the R_EPSILON switch (the heading-rate law saturates it anyway).
+    sin phi and cos phi are algebraic (``approach_rotation``); sin, cos of chi_e + phi by the
+    angle-sum formulas.
     """
     if distance < R_EPSILON:
         return 4.0 * relative_speed / standoff_radius
-    r, rd = distance, standoff_radius
-    # phi = 2 arctan(r / r_d): sin phi = 2 r r_d / (r^2 + r_d^2), cos phi = (r_d^2 - r^2) / (r^2 + r_d^2)
-    den = r * r + rd * rd
-    sin_phi = 2.0 * r * rd / den
-    cos_phi = (rd * rd - r * r) / den
+    r = distance
+    cos_phi, sin_phi = approach_rotation(r, standoff_radius)
     sin_e = math.sin(course_error_)
     cos_e = math.cos(course_error_)
     sin_a = sin_e * cos_phi + cos_e * sin_phi          # sin(chi_e + phi)
     cos_a = cos_e * cos_phi - sin_e * sin_phi          # cos(chi_e + phi)
-    return relative_speed / r * (sin_a + sin_phi * cos_a)
+    rv = r * relative_speed
+    return _orbit_course_rate(r, rv * cos_a, rv * sin_a, sin_phi)
+
+
+@nb.njit(cache=True)
+def course_error_and_rate(x_r, y_r, v_x, v_y, standoff_radius):
+    """chi_e of (3.4) with chi_d of (3.1), and chi_d' of (3.5)/(3.6), from the relative
+    position (x_r, y_r) [m] and the relative velocity (v_x, v_y) = v_r (cos chi, sin chi) [m/s].
+
+    Returns (chi_e [rad] in [-pi, pi), chi_d' [rad/s]): the same quantities as
+    ``course_error(chi, desired_course(x_r, y_r, chi, r_d))`` and
+    ``desired_course_rate(r, v_r, chi_e, r_d)``, evaluated with one arctangent and no
+    sine or cosine: with a = chi - theta,
+    r v_r cos a = x_r v_x + y_r v_y and r v_r sin a = x_r v_y - y_r v_x, so
+    chi_e = <a - phi> is the argument of (cos a, sin a) rotated by -phi, and
+    chi_e + phi = a in (3.5). At r = 0 (r < R_EPSILON): theta = chi, chi_e = 0, and (3.6).
+    """
+    r = math.hypot(x_r, y_r)
+    if r < R_EPSILON:
+        return 0.0, 4.0 * math.hypot(v_x, v_y) / standoff_radius
+    cos_phi, sin_phi = approach_rotation(r, standoff_radius)
+    radial = x_r * v_x + y_r * v_y                     # r v_r cos(chi - theta)
+    tangential = x_r * v_y - y_r * v_x                 # r v_r sin(chi - theta)
+    chi_e = wrap_to_pi(math.atan2(tangential * cos_phi - radial * sin_phi,
+                                  radial * cos_phi + tangential * sin_phi))
+    return chi_e, _orbit_course_rate(r, radial, tangential, sin_phi)
 
 
 @nb.njit(cache=True)

@@ -12,8 +12,7 @@ import math
 
 import numba as nb
 
-from ..numerics import EPSILON, V_EPSILON, saturate
-from ..numerics import ufunc_twin
+from ..numerics import EPSILON, V_EPSILON, saturate, ufunc_twin
 
 _F8_4 = "float64(float64,float64,float64,float64)"
 
@@ -42,25 +41,45 @@ def unicycle_rates(airspeed, heading, heading_rate, wind_x, wind_y):
 
 
 @nb.njit(cache=True)
+def relative_velocity(airspeed, cos_heading, sin_heading, tx, ty):
+    """Relative velocity of (2.5): (x_r', y_r') = (v cos psi - T_x, v sin psi - T_y) [m/s].
+
+    Takes cos psi and sin psi, evaluated once by the caller (the compiled simulators share
+    them between the laws and the rates of one RK4 stage).
+    """
+    return airspeed * cos_heading - tx, airspeed * sin_heading - ty
+
+
+@nb.njit(cache=True)
+def relative_velocity_and_gain(airspeed, cos_heading, sin_heading, tx, ty):
+    """(v_x, v_y, lambda_u): the relative velocity (2.5) and lambda_u of (2.6) [m/s, m/s, -].
+
+    lambda_u = (v^2 - v (T_x cos psi + T_y sin psi)) / v_r^2 with v_r^2 = v_x^2 + v_y^2
+    (guarded with V_EPSILON^2), from cos psi and sin psi evaluated by the caller.
+    """
+    vx, vy = relative_velocity(airspeed, cos_heading, sin_heading, tx, ty)
+    lam = ((airspeed * airspeed - airspeed * (tx * cos_heading + ty * sin_heading))
+           / max(vx * vx + vy * vy, V_EPSILON * V_EPSILON))
+    return vx, vy, lam
+
+
+@nb.njit(cache=True)
 def relative_rates(airspeed, heading, heading_rate, tx, ty):
     """Relative motion (2.5): x_r' = v cos psi - T_x, y_r' = v sin psi - T_y, psi' = u."""
-    return airspeed * math.cos(heading) - tx, airspeed * math.sin(heading) - ty, heading_rate
+    vx, vy = relative_velocity(airspeed, math.cos(heading), math.sin(heading), tx, ty)
+    return vx, vy, heading_rate
 
 
 @nb.njit(cache=True)
 def relative_motion(airspeed, heading, tx, ty):
     """(v_r, chi, lambda_u) of eq. (2.6) from one evaluation of cos psi, sin psi.
 
-    The hot path of the simulators needs all three; ``relative_speed``, ``relative_course``
-    and ``course_rate_gain`` are the single-output views of the same formulas.
+    ``relative_speed``, ``relative_course`` and ``course_rate_gain`` are the single-output
+    views of the same formulas; ``relative_velocity_and_gain`` is the form without the root
+    and the arctangent.
     """
-    c = math.cos(heading)
-    s = math.sin(heading)
-    vx = airspeed * c - tx
-    vy = airspeed * s - ty
-    vr = math.hypot(vx, vy)
-    lam = (airspeed * airspeed - airspeed * (tx * c + ty * s)) / max(vr * vr, V_EPSILON * V_EPSILON)
-    return vr, math.atan2(vy, vx), lam
+    vx, vy, lam = relative_velocity_and_gain(airspeed, math.cos(heading), math.sin(heading), tx, ty)
+    return math.hypot(vx, vy), math.atan2(vy, vx), lam
 
 
 @nb.njit(cache=True)

@@ -33,10 +33,10 @@ from ..control.bang_bang import bang_bang_heading_rate, smoothed_heading_rate
 from ..control.heading_rate import saturated_heading_rate
 from ..estimators.target_velocity import bounded_estimate, observer_rates
 from ..guidance.adversarial import threat_angle
-from ..guidance.standoff import course_error, desired_course, desired_course_rate, desired_course_u
+from ..guidance.standoff import course_error_and_rate, desired_course, desired_course_u
 from ..guidance.temporal_phase import (orbit_desired_heading_u, separation_error, temporal_phase,
                                       temporal_phase_table)
-from ..models.kinematics import constrain_inputs, relative_course, relative_motion
+from ..models.kinematics import constrain_inputs, relative_velocity, relative_velocity_and_gain
 from ..numerics import wrap_to_pi
 from .result import STATUS_OK, Signal, SimulationResult
 from .rk4 import all_finite, rk4_stage, rk4_update
@@ -134,13 +134,19 @@ _TWO_PI = 2.0 * math.pi
 CHI_E_FLOOR = 1e-9
 
 
-@nb.njit(cache=True)
+# The helpers of the step loop below are compiled with ``_nrt=False`` (no reference counting):
+# they only read and write arrays owned by ``_simulate_run`` and allocate nothing. With it, Numba
+# wraps every call in an atomic incref/decref of each array argument: measured, those atomics took
+# ~35 % of a ch3.s1 run (21.6 -> 13.4 ms single run, 2026-12-13, docs/performance.md).
+
+
+@nb.njit(cache=True, _nrt=False)
 def _uav_active(p, i, t):
     """False once UAV i is lost (fault injection); a lost UAV keeps its last state."""
     return not (p[P_LOSS_UAV] == i and t >= p[P_LOSS_TIME])
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=False)
 def _ahead(p, i, t):
     """Index of the nearest active UAV ahead of i in the leader-follower chain; -1 for a leader."""
     j = i - 1
@@ -149,20 +155,32 @@ def _ahead(p, i, t):
     return j
 
 
-@nb.njit(cache=True)
-def _assumed_velocity(p, s):
-    """(T_x, T_y) the laws use: the observer's bounded estimate (3.26) or the assumed T."""
+@nb.njit(cache=True, _nrt=False)
+def _assumed_velocity(p, state, i):
+    """(T_x, T_y) UAV i's laws use: the observer's bounded estimate (3.26) or the assumed T."""
     if p[P_OBSERVER] > 0.5:
-        return (bounded_estimate(s[S_PHIX], p[P_TSTAR]), bounded_estimate(s[S_PHIY], p[P_TSTAR]))
+        return (bounded_estimate(state[i, S_PHIX], p[P_TSTAR]),
+                bounded_estimate(state[i, S_PHIY], p[P_TSTAR]))
     return p[P_TX_ASSUMED], p[P_TY_ASSUMED]
 
 
-@nb.njit(cache=True)
-def _commands(state, meas, p, table, t, v_out, u_out):
+@nb.njit(cache=True, _nrt=False)
+def _heading_directions(state, cs):
+    """cos psi, sin psi of every UAV into ``cs`` (N, 2): evaluated once per RK4 stage, shared
+    by the laws, the rates and the recorded signals of that stage."""
+    for i in range(state.shape[0]):
+        psi = state[i, S_PSI]
+        cs[i, 0] = math.cos(psi)
+        cs[i, 1] = math.sin(psi)
+
+
+@nb.njit(cache=True, _nrt=False)
+def _commands(state, meas, cs, p, table, t, v_out, u_out, chi_e_out):
     """Evaluate the laws for every UAV: airspeed (5.8)-(5.9) then heading rate (3.8)/(4.4)/(4.14).
 
-    ``meas`` (N, 2) holds the measured relative positions the laws see.
-    Writes the commanded airspeed ``v_out`` and heading rate ``u_out`` (before (2.2)).
+    ``meas`` (N, 2) holds the measured relative positions the laws see, ``cs`` (N, 2)
+    cos psi, sin psi of the state. Writes the commanded airspeed ``v_out`` and heading rate
+    ``u_out`` (before (2.2)) and, for (3.8), the course error ``chi_e_out`` the law used.
     """
     n = state.shape[0]
     v0 = p[P_AIRSPEED]
@@ -183,10 +201,10 @@ def _commands(state, meas, p, table, t, v_out, u_out):
         psi = state[i, S_PSI]
         law = p[P_HEADING_LAW]
         if law == HEADING_SATURATED:
-            tx, ty = _assumed_velocity(p, state[i])
-            vr, chi, lam = relative_motion(v_out[i], psi, tx, ty)
-            chi_e = course_error(chi, desired_course(xr, yr, chi, rd))
-            chi_d_rate = desired_course_rate(math.hypot(xr, yr), vr, chi_e, rd)
+            tx, ty = _assumed_velocity(p, state, i)
+            vx, vy, lam = relative_velocity_and_gain(v_out[i], cs[i, 0], cs[i, 1], tx, ty)
+            chi_e, chi_d_rate = course_error_and_rate(xr, yr, vx, vy, rd)
+            chi_e_out[i] = chi_e
             u_out[i] = saturated_heading_rate(chi_e, chi_d_rate, lam, p[P_GAIN], p[P_MAX_HEADING_RATE])
         else:
             psi_w = wrap_to_pi(psi)
@@ -202,8 +220,8 @@ def _commands(state, meas, p, table, t, v_out, u_out):
                                                  p[P_BOUNDARY_LAYER])
 
 
-@nb.njit(cache=True)
-def _rates(state, meas, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, out):
+@nb.njit(cache=True, _nrt=False)
+def _rates(state, meas, cs, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, out):
     """d state / dt of every UAV: (2.5), the lag of §3.4.2, the observer (3.27)-(3.28).
 
     The commanded (v, u) pass through the input constraints (2.2) here, the one place where
@@ -217,8 +235,7 @@ def _rates(state, meas, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, out):
         v, u = constrain_inputs(v_cmd[i], u_cmd[i], p[P_MIN_AIRSPEED], p[P_MAX_AIRSPEED],
                                 p[P_MAX_HEADING_RATE])
         psi = state[i, S_PSI]
-        out[i, S_X] = v * math.cos(psi) - ttrue_x
-        out[i, S_Y] = v * math.sin(psi) - ttrue_y
+        out[i, S_X], out[i, S_Y] = relative_velocity(v, cs[i, 0], cs[i, 1], ttrue_x, ttrue_y)
         if p[P_LAG] > 0.0:
             out[i, S_PSI] = state[i, S_PSI_RATE]
             out[i, S_PSI_RATE] = p[P_LAG] * (u - state[i, S_PSI_RATE])
@@ -237,24 +254,33 @@ def _rates(state, meas, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, out):
         out[i, S_TGTY] = ttrue_y + p[P_WIND_Y]
 
 
-@nb.njit(cache=True)
-def _closed_loop(state, meas, noise, p, table, t, ttrue_x, ttrue_y, hold, v_cmd, u_cmd, out):
-    """One RK4 stage: measure (noise held over the step), evaluate the laws unless held, rates."""
+@nb.njit(cache=True, _nrt=False)
+def _closed_loop(state, meas, noise, cs, p, table, t, ttrue_x, ttrue_y, hold, v_cmd, u_cmd,
+                 chi_e_cmd, out):
+    """One RK4 stage (2nd-4th): measure (noise held over the step), evaluate the laws unless
+    held, rates."""
+    _heading_directions(state, cs)
     if not hold:
         for i in range(state.shape[0]):
             meas[i, 0] = state[i, S_X] + noise[i, 0]
             meas[i, 1] = state[i, S_Y] + noise[i, 1]
-        _commands(state, meas, p, table, t, v_cmd, u_cmd)
-    _rates(state, meas, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, out)
+        _commands(state, meas, cs, p, table, t, v_cmd, u_cmd, chi_e_cmd)
+    _rates(state, meas, cs, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, out)
 
 
-@nb.njit(cache=True)
-def _record(state, meas, v_cmd, u_cmd, p, table, t, ttrue_x, ttrue_y, full, out):
+@nb.njit(cache=True, _nrt=False)
+def _record(state, meas, cs, v_cmd, u_cmd, chi_e_cmd, fresh, p, table, t, ttrue_x, ttrue_y,
+            full, out):
     """Signals of every UAV at time t (``out`` is (N, R_COUNT)).
 
     ``full`` False (metrics only, no history kept) fills just what ``_update_metrics`` and
     ``_count_crossings`` read: distance, course error, heading rate, airspeed, activity and,
     with the temporal-separation law, the separation errors.
+
+    The course error is chi_e of the true relative velocity at the true position. When the
+    law (3.8) has just (``fresh``) evaluated it on exactly these inputs (no noise or dropout,
+    the assumed T equal to the true T, v within (2.2)), its value ``chi_e_cmd`` is taken, the
+    same number the evaluation here would give.
     """
     n = state.shape[0]
     rd = p[P_STANDOFF_RADIUS]
@@ -264,12 +290,16 @@ def _record(state, meas, v_cmd, u_cmd, p, table, t, ttrue_x, ttrue_y, full, out)
                                 p[P_MAX_HEADING_RATE])
         if p[P_LAG] > 0.0:
             u = s[S_PSI_RATE]
-        psi = wrap_to_pi(s[S_PSI])
-        chi = relative_course(v, psi, ttrue_x, ttrue_y)
         out[i, R_HEADING_RATE] = u
         out[i, R_AIRSPEED] = v
         out[i, R_DISTANCE] = math.hypot(s[S_X], s[S_Y])
-        out[i, R_COURSE_ERROR] = course_error(chi, desired_course(s[S_X], s[S_Y], chi, rd))
+        tx, ty = _assumed_velocity(p, state, i)
+        if (fresh and p[P_HEADING_LAW] == HEADING_SATURATED and tx == ttrue_x and ty == ttrue_y
+                and v == v_cmd[i] and meas[i, 0] == s[S_X] and meas[i, 1] == s[S_Y]):
+            out[i, R_COURSE_ERROR] = chi_e_cmd[i]
+        else:
+            vx, vy = relative_velocity(v, cs[i, 0], cs[i, 1], ttrue_x, ttrue_y)
+            out[i, R_COURSE_ERROR] = course_error_and_rate(s[S_X], s[S_Y], vx, vy, rd)[0]
         out[i, R_ACTIVE] = 1.0 if _uav_active(p, i, t) else 0.0
         if not (full or p[P_SEPARATION] != 0.0):
             continue
@@ -278,7 +308,7 @@ def _record(state, meas, v_cmd, u_cmd, p, table, t, ttrue_x, ttrue_y, full, out)
         out[i, R_TEMPORAL_PHASE] = temporal_phase(theta, table) if table.shape[0] > 1 else theta
         if not full:
             continue
-        tx, ty = _assumed_velocity(p, s)
+        psi = wrap_to_pi(s[S_PSI])
         out[i, R_X] = s[S_X]
         out[i, R_Y] = s[S_Y]
         out[i, R_PSI] = psi
@@ -302,7 +332,7 @@ def _record(state, meas, v_cmd, u_cmd, p, table, t, ttrue_x, ttrue_y, full, out)
                                                        out[i, R_CLOCK_ANGLE], p[P_SEPARATION])
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=False)
 def _update_metrics(sig, p, t, dt, late, chi_e0, growth, m):
     """Fold the signals of one step into the streaming metrics (``m`` is (N, M_COUNT)).
 
@@ -340,7 +370,7 @@ def _update_metrics(sig, p, t, dt, late, chi_e0, growth, m):
         m[i, M_FINAL_COURSE_ERROR] = abs(sig[i, R_COURSE_ERROR])
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=False)
 def _count_crossings(prev_r, sig, p, m):
     """Threat-zone entries and exits between two consecutive steps."""
     rt = p[P_THREAT_RADIUS]
@@ -354,7 +384,7 @@ def _count_crossings(prev_r, sig, p, m):
         prev_r[i] = r
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=False)
 def _draw_noise(p, t, noise):
     """Measurement noise of one step, seeded per run: N(0, sigma^2) per axis (burst: x gain)."""
     sigma = p[P_POSITION_NOISE]
@@ -377,8 +407,10 @@ def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail
     tmp = np.empty_like(state)
     meas = np.empty((n, 2))
     noise = np.zeros((n, 2))
+    cs = np.empty((n, 2))
     v_cmd = np.empty(n)
     u_cmd = np.empty(n)
+    chi_e_cmd = np.zeros(n)
     sig = np.empty((n, R_COUNT))
     prev_r = np.empty(n)
     chi_e0 = np.empty(n)
@@ -405,9 +437,11 @@ def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail
             for i in range(n):
                 meas[i, 0] = state[i, S_X] + noise[i, 0]
                 meas[i, 1] = state[i, S_Y] + noise[i, 1]
+        _heading_directions(state, cs)
         if sample:
-            _commands(state, meas, p, table, t, v_cmd, u_cmd)
-        _record(state, meas, v_cmd, u_cmd, p, table, t, tx, ty, record_every > 0, sig)
+            _commands(state, meas, cs, p, table, t, v_cmd, u_cmd, chi_e_cmd)
+        _record(state, meas, cs, v_cmd, u_cmd, chi_e_cmd, sample, p, table, t, tx, ty,
+                record_every > 0, sig)
         if step == 0:
             for i in range(n):
                 prev_r[i] = sig[i, R_DISTANCE]
@@ -424,13 +458,16 @@ def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail
         # Between samples (hold) the laws and the measurement stay as they are; without hold,
         # every stage re-measures (noise of this step) and re-evaluates the laws.
         hold = hold_steps > 0 or dropped
-        _closed_loop(state, meas, noise, p, table, t, tx, ty, True, v_cmd, u_cmd, k1)
+        _rates(state, meas, cs, v_cmd, u_cmd, p, t, tx, ty, k1)   # laws evaluated above
         rk4_stage(state, k1, 0.5 * dt, tmp)
-        _closed_loop(tmp, meas, noise, p, table, t + 0.5 * dt, tx, ty, hold, v_cmd, u_cmd, k2)
+        _closed_loop(tmp, meas, noise, cs, p, table, t + 0.5 * dt, tx, ty, hold, v_cmd, u_cmd,
+                     chi_e_cmd, k2)
         rk4_stage(state, k2, 0.5 * dt, tmp)
-        _closed_loop(tmp, meas, noise, p, table, t + 0.5 * dt, tx, ty, hold, v_cmd, u_cmd, k3)
+        _closed_loop(tmp, meas, noise, cs, p, table, t + 0.5 * dt, tx, ty, hold, v_cmd, u_cmd,
+                     chi_e_cmd, k3)
         rk4_stage(state, k3, dt, tmp)
-        _closed_loop(tmp, meas, noise, p, table, t + dt, tx, ty, hold, v_cmd, u_cmd, k4)
+        _closed_loop(tmp, meas, noise, cs, p, table, t + dt, tx, ty, hold, v_cmd, u_cmd,
+                     chi_e_cmd, k4)
         rk4_update(state, k1, k2, k3, k4, dt)
         if not all_finite(state):
             fail[0] = t + dt
