@@ -101,8 +101,10 @@ def course_error_and_rate(x_r, y_r, v_x, v_y, standoff_radius):
     r v_r cos a = x_r v_x + y_r v_y and r v_r sin a = x_r v_y - y_r v_x, so
     chi_e = <a - phi> is the argument of (cos a, sin a) rotated by -phi, and
     chi_e + phi = a in (3.5). At r = 0 (r < R_EPSILON): theta = chi, chi_e = 0, and (3.6).
+    r = sqrt(x_r^2 + y_r^2) (not hypot: the hot path of the simulators; finite for
+    |x_r|, |y_r| < 1e154 m).
     """
-    r = math.hypot(x_r, y_r)
+    r = math.sqrt(x_r * x_r + y_r * y_r)
     if r < R_EPSILON:
         return 0.0, 4.0 * math.hypot(v_x, v_y) / standoff_radius
     cos_phi, sin_phi = approach_rotation(r, standoff_radius)

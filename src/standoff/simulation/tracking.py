@@ -333,10 +333,11 @@ def _record(state, meas, cs, v_cmd, u_cmd, chi_e_cmd, fresh, p, table, t, ttrue_
 
 
 @nb.njit(cache=True, _nrt=False)
-def _update_metrics(sig, p, t, dt, late, chi_e0, growth, m):
+def _update_metrics(sig, p, t, dt, late, tan_half0, growth, m):
     """Fold the signals of one step into the streaming metrics (``m`` is (N, M_COUNT)).
 
-    ``growth`` is exp(k2 t) of Lemma 3.3, kept by the caller as a running product.
+    ``growth`` is exp(k2 t) of Lemma 3.3, kept by the caller as a running product;
+    ``tan_half0`` (N,) is |tan(chi_e0 / 2)| of the initial course errors, computed once.
     """
     rd = p[P_STANDOFF_RADIUS]
     rt = p[P_THREAT_RADIUS]
@@ -362,7 +363,7 @@ def _update_metrics(sig, p, t, dt, late, chi_e0, growth, m):
         m[i, M_MIN_AIRSPEED] = min(m[i, M_MIN_AIRSPEED], sig[i, R_AIRSPEED])
         m[i, M_MAX_AIRSPEED] = max(m[i, M_MAX_AIRSPEED], sig[i, R_AIRSPEED])
         k2 = p[P_DECAY_RATE]
-        den = abs(math.tan(0.5 * chi_e0[i]))
+        den = tan_half0[i]
         if k2 > 0.0 and den > 0.0 and abs(sig[i, R_COURSE_ERROR]) > CHI_E_FLOOR:
             ratio = abs(math.tan(0.5 * sig[i, R_COURSE_ERROR])) * growth / den
             m[i, M_DECAY_RATIO] = max(m[i, M_DECAY_RATIO], ratio)
@@ -413,7 +414,7 @@ def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail
     chi_e_cmd = np.zeros(n)
     sig = np.empty((n, R_COUNT))
     prev_r = np.empty(n)
-    chi_e0 = np.empty(n)
+    tan_half0 = np.empty(n)                        # |tan(chi_e0 / 2)|, Lemma 3.3
     dtx = 0.0
     dty = 0.0
     hold_steps = int(p[P_HOLD_STEPS])
@@ -445,10 +446,10 @@ def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail
         if step == 0:
             for i in range(n):
                 prev_r[i] = sig[i, R_DISTANCE]
-                chi_e0[i] = sig[i, R_COURSE_ERROR]
+                tan_half0[i] = abs(math.tan(0.5 * sig[i, R_COURSE_ERROR]))
         _count_crossings(prev_r, sig, p, m)
         if step < n_steps:
-            _update_metrics(sig, p, t, dt, step >= late_start, chi_e0, growth, m)
+            _update_metrics(sig, p, t, dt, step >= late_start, tan_half0, growth, m)
             growth *= step_growth
         if record_every > 0 and step % record_every == 0 and i_rec < rec.shape[0]:
             rec[i_rec] = sig
