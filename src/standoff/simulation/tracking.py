@@ -405,7 +405,7 @@ def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail
     k2 = np.empty_like(state)
     k3 = np.empty_like(state)
     k4 = np.empty_like(state)
-    tmp = np.empty_like(state)
+    tmp = state.copy()          # columns outside ``active`` are never integrated: tmp keeps state's
     meas = np.empty((n, 2))
     noise = np.zeros((n, 2))
     cs = np.empty((n, 2))
@@ -417,6 +417,16 @@ def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail
     tan_half0 = np.empty(n)                        # |tan(chi_e0 / 2)|, Lemma 3.3
     dtx = 0.0
     dty = 0.0
+    # State components with non-zero rates: the heading-rate lag and observer columns only when on.
+    n_active = 5 + (1 if p[P_LAG] > 0.0 else 0) + (4 if p[P_OBSERVER] > 0.5 else 0)
+    active = np.empty(n_active, dtype=np.int64)
+    active[0], active[1], active[2], active[3], active[4] = S_X, S_Y, S_PSI, S_TGTX, S_TGTY
+    n_on = 5
+    if p[P_LAG] > 0.0:
+        active[n_on] = S_PSI_RATE
+        n_on += 1
+    if p[P_OBSERVER] > 0.5:
+        active[n_on:n_on + 4] = (S_XHAT, S_YHAT, S_PHIX, S_PHIY)
     hold_steps = int(p[P_HOLD_STEPS])
     unc_steps = max(int(p[P_UNCERTAINTY_STEPS]), 1)
     late_start = int(math.ceil(0.8 * n_steps))
@@ -460,16 +470,16 @@ def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail
         # every stage re-measures (noise of this step) and re-evaluates the laws.
         hold = hold_steps > 0 or dropped
         _rates(state, meas, cs, v_cmd, u_cmd, p, t, tx, ty, k1)   # laws evaluated above
-        rk4_stage(state, k1, 0.5 * dt, tmp)
+        rk4_stage(state, k1, 0.5 * dt, tmp, active)
         _closed_loop(tmp, meas, noise, cs, p, table, t + 0.5 * dt, tx, ty, hold, v_cmd, u_cmd,
                      chi_e_cmd, k2)
-        rk4_stage(state, k2, 0.5 * dt, tmp)
+        rk4_stage(state, k2, 0.5 * dt, tmp, active)
         _closed_loop(tmp, meas, noise, cs, p, table, t + 0.5 * dt, tx, ty, hold, v_cmd, u_cmd,
                      chi_e_cmd, k3)
-        rk4_stage(state, k3, dt, tmp)
+        rk4_stage(state, k3, dt, tmp, active)
         _closed_loop(tmp, meas, noise, cs, p, table, t + dt, tx, ty, hold, v_cmd, u_cmd,
                      chi_e_cmd, k4)
-        rk4_update(state, k1, k2, k3, k4, dt)
+        rk4_update(state, k1, k2, k3, k4, dt, active)
         if not all_finite(state):
             fail[0] = t + dt
             for i in range(n):
