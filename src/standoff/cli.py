@@ -4,6 +4,7 @@ Bad input ends with one line per problem on stderr and exit code 2, never a trac
 """
 
 import argparse
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -159,6 +160,9 @@ def main(argv=None):
         return args.func(args) or 0
     except ValueError as err:   # ScenarioError, OutputError, bad CSV: the user's input
         return _fail(err)
+    except BrokenPipeError:         # output piped into head & co.: not an error of ours
+        sys.stdout = open(os.devnull, "w")
+        return 0
     except KeyboardInterrupt:
         print("standoff: interrupted; finished outputs are complete, nothing half-written is left",
               file=sys.stderr)

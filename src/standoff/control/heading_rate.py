@@ -4,8 +4,7 @@ import math
 
 import numba as nb
 
-from ..numerics import EPSILON, saturate
-from ..numerics import ufunc_twin
+from ..numerics import EPSILON, saturate, ufunc_twin
 
 _F8_5 = "float64(float64,float64,float64,float64,float64)"
 
