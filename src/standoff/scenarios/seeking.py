@@ -23,7 +23,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from ..simulation.config import Finite, NonNegative, Positive, Strict, Vec2
+from ..simulation.config import Finite, NonNegative, Positive, Strict, TimeGrid, Vec2
 from .metrics import _num, extend_metrics
 from .runner import register_runner
 from .schema import Meta, register_kind
@@ -115,7 +115,7 @@ class SeekingParams(Strict):
         return self
 
 
-class SeekingScenario(SeekingParams, Meta):
+class SeekingScenario(TimeGrid, SeekingParams, Meta):
     """A chapter-6 scenario: ``SeekingConfig`` parameters, initial state, metadata."""
 
     kind: Literal["seeking"] = KIND
@@ -131,18 +131,6 @@ class SeekingScenario(SeekingParams, Meta):
                              f"left after the loss must be >= 3 to estimate the gradient (6.4), "
                              f"§6.2.1), got {len(self.uavs)}")
         return self
-
-    @property
-    def record_every(self):
-        """Steps between two recorded samples (>= 1)."""
-        if self.record_rate_hz is None:
-            return 1
-        return max(1, int(round(1.0 / (self.record_rate_hz * self.dt))))
-
-    @property
-    def n_steps(self):
-        """Number of RK4 steps."""
-        return int(round(self.duration / self.dt))
 
     def to_config(self):
         """The ``SeekingConfig`` of this scenario (field by field, same names)."""

@@ -137,7 +137,23 @@ class InitialUAV(Strict):
     heading: Finite | Literal["aligned"] = "aligned"  # psi0 [rad]; "aligned": chi = chi_d, (5.3)
 
 
-class TrackingConfig(Strict):
+class TimeGrid:
+    """Step counts of a run with fields ``duration`` [s], ``dt`` [s], ``record_rate_hz`` [Hz]."""
+
+    @property
+    def n_steps(self):
+        """Number of RK4 steps."""
+        return int(round(self.duration / self.dt))
+
+    @property
+    def record_every(self):
+        """Steps between two recorded samples (>= 1)."""
+        if self.record_rate_hz is None:
+            return 1
+        return max(1, int(round(1.0 / (self.record_rate_hz * self.dt))))
+
+
+class TrackingConfig(TimeGrid, Strict):
     """Everything the tracking closed loop needs, chapters 3-5."""
 
     kind: Literal["tracking"] = "tracking"
@@ -179,18 +195,6 @@ class TrackingConfig(Strict):
     def uav_count(self):
         """Number of UAVs N."""
         return self.n_uavs if self.n_uavs is not None else len(self.uavs)
-
-    @property
-    def n_steps(self):
-        """Number of RK4 steps."""
-        return int(round(self.duration / self.dt))
-
-    @property
-    def record_every(self):
-        """Steps between two recorded samples (>= 1)."""
-        if self.record_rate_hz is None:
-            return 1
-        return max(1, int(round(1.0 / (self.record_rate_hz * self.dt))))
 
     @property
     def hold_steps(self):
