@@ -10,7 +10,7 @@ _METRIC_EXTENSIONS = []
 
 
 def extend_metrics(function):
-    """Register ``function(scenario, result, metrics_dict)`` adding a chapter's keys in place."""
+    """Register ``function(scenario, result, metrics_dict, run)`` adding a chapter's keys in place."""
     _METRIC_EXTENSIONS.append(function)
     return function
 
@@ -83,7 +83,7 @@ def scenario_metrics(scenario, result, run=0):
     if scenario.kind == "tracking":
         metrics["uavs"] = tracking_uav_metrics(scenario, result, run)
     for fn in _METRIC_EXTENSIONS:
-        fn(scenario, result, metrics)
+        fn(scenario, result, metrics, run)
     return metrics
 
 
@@ -125,7 +125,7 @@ def separation_decay_rate(t, errors, settle_time, low=1e-4, high=0.3):
 
 
 @extend_metrics
-def _cooperative_metrics(sc, res, metrics):
+def _cooperative_metrics(sc, res, metrics, run=0):
     """Chapter-5 keys: per-UAV final separation errors; scenario-wide maxima and the decay rate
     of the temporal separation error measured against the prediction of (5.10)-(5.11)."""
     from ..simulation import tracking as tk   # the kernel's metric layout
@@ -133,7 +133,7 @@ def _cooperative_metrics(sc, res, metrics):
     if sc.kind != "tracking":
         return
     uavs = metrics["uavs"]
-    raw = res.metrics["raw"][0]
+    raw = res.metrics["raw"][run]
     metrics["max_final_distance_error_m"] = max(u["final_distance_error_m"] for u in uavs)
     metrics["max_final_abs_course_error_rad"] = max(u["final_abs_course_error_rad"] for u in uavs)
     if sc.control.airspeed_law != "temporal_separation" or len(uavs) < 2:
@@ -151,8 +151,8 @@ def _cooperative_metrics(sc, res, metrics):
     metrics["airspeed_span_m_s"] = hi - lo
     if res["separation_error"].shape[0] == 0:
         return
-    dtau = res["separation_error"][:, 0, 1:]
-    dtheta = res["spatial_error"][:, 0, 1:]
+    dtau = res["separation_error"][:, run, 1:]
+    dtheta = res["spatial_error"][:, run, 1:]
     metrics["max_temporal_minus_spatial_error_rad"] = float(np.max(np.abs(_wrap(dtau - dtheta))))
     from ..analysis.separation import predicted_separation_rate
 
@@ -169,7 +169,7 @@ def _cooperative_metrics(sc, res, metrics):
 
 
 @extend_metrics
-def _adversarial_metrics(sc, res, metrics):
+def _adversarial_metrics(sc, res, metrics, run=0):
     """Chapter-4 keys: the initial set of Definition 4.2, gamma0, gamma_d(r0), r_s, exposure,
     threat-zone crossings, first heading rate, and the exposure of the §4.3.3 arc from the
     simulated entry state."""
@@ -183,10 +183,10 @@ def _adversarial_metrics(sc, res, metrics):
 
     v0, w, rt = sc.uav.airspeed, sc.uav.max_heading_rate, sc.control.threat_radius
     rm = min_turn_radius(v0, w)
-    x0, y0, psi0 = (float(a) for a in res.metrics["initial_pose"][0, 0])
+    x0, y0, psi0 = (float(a) for a in res.metrics["initial_pose"][run, 0])
     r0 = math.hypot(x0, y0)
     g0 = threat_angle(x0, y0, psi0)
-    raw = res.metrics["raw"][0, 0]
+    raw = res.metrics["raw"][run, 0]
     metrics.update({
         "r_s_m": safe_radius(rt, rm), "r_m_m": rm, "gamma0_rad": g0,
         "gamma_d0_rad": critical_threat_angle(r0, rt, rm),
@@ -196,12 +196,12 @@ def _adversarial_metrics(sc, res, metrics):
         "threat_zone_entries": int(raw[tk.M_ENTRIES]), "threat_zone_exits": int(raw[tk.M_EXITS]),
     })
     if res["heading_rate"].shape[0]:
-        metrics["initial_heading_rate_rad_s"] = float(res["heading_rate"][0, 0, 0])
-        r = res["distance"][:, 0, 0]
+        metrics["initial_heading_rate_rad_s"] = float(res["heading_rate"][0, run, 0])
+        r = res["distance"][:, run, 0]
         inside_ = np.nonzero(r < rt)[0]
         if inside_.size:
             k = inside_[0]
-            g_entry = float(res["threat_angle"][k - 1, 0, 0]) if k > 0 else g0
+            g_entry = float(res["threat_angle"][k - 1, run, 0]) if k > 0 else g0
             arc = arc_exposure_time(float(r[k - 1]) if k > 0 else r0, g_entry, v0, w, rt)
             metrics["arc_exposure_time_s"] = arc
             metrics["exposure_minus_arc_s"] = abs(metrics["exposure_time_s"] - arc)
