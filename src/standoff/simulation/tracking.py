@@ -138,6 +138,7 @@ CHI_E_FLOOR = 1e-9
 # they only read and write arrays owned by ``_simulate_run`` and allocate nothing. With it, Numba
 # wraps every call in an atomic incref/decref of each array argument: measured, those atomics took
 # ~35 % of a ch3.s1 run (21.6 -> 13.4 ms single run, 2026-12-13, docs/performance.md).
+# ``_nrt`` is a private Numba option (tested on 0.68; pyproject.toml bounds Numba below 0.70).
 
 
 @nb.njit(cache=True, _nrt=False)
