@@ -7,7 +7,6 @@ Full-duration runs come from the session cache of ``conftest.scenario_run`` (200
 10 Hz, ~1 s each warm).
 """
 
-import dataclasses
 import json
 import math
 import tomllib
@@ -71,14 +70,12 @@ def test_round_trip_same_content(tmp_path, sid):
 
 
 def test_fields_map_one_to_one_onto_seeking_config():
-    # Same names, same defaults: the scenario section is SeekingConfig as data.
-    dc = {f.name: f.default for f in dataclasses.fields(SeekingConfig)}
-    assert set(SeekingParams.model_fields) == set(dc)
-    for name, default in dc.items():
-        assert SeekingParams.model_fields[name].default == default, name
+    # One set of fields (SeekingParams): the scenario section is SeekingConfig as data.
+    assert set(SeekingConfig.model_fields) == set(SeekingParams.model_fields)
     sc = load(_path("ch6.s3"))
     cfg = sc.to_config()
-    assert all(getattr(cfg, n) == getattr(sc, n) for n in dc)
+    assert isinstance(cfg, SeekingConfig)
+    assert all(getattr(cfg, n) == getattr(sc, n) for n in SeekingParams.model_fields)
     assert cfg.formation_radius == 50.0 and cfg.duration == 2000.0
 
 

@@ -18,7 +18,7 @@ T_LOSS = 60.0
 
 
 def _config(loss=T_LOSS, **kw):
-    faults = None if loss is None else sk.SeekingFaults(sk.LeaderLoss(loss))
+    faults = None if loss is None else sk.SeekingFaults(leader_loss=sk.LeaderLoss(time=loss))
     return sk.SeekingConfig(duration=120.0, faults=faults, **kw)
 
 

@@ -1,9 +1,8 @@
 """Chapter-6 scenarios (cooperative moving-source seeking) as first-class scenario files.
 
-``SeekingScenario`` is the scenario-file form of ``simulation.seeking.SeekingConfig``: every
-field of the dataclass appears under the same name, the same unit and the same default (a
-test holds the two equal), validated by pydantic
-(unknown keys, wrong types and out-of-range values are one-line errors), plus the initial
+``SeekingScenario`` is the scenario-file form of ``simulation.seeking.SeekingConfig``: both are
+``simulation.config.SeekingParams`` (one set of fields, validated by pydantic: unknown keys,
+wrong types and out-of-range values are one-line errors), the scenario adding the initial
 state (``[[uavs]]``: inertial position and heading, leader first, n >= 3 of §6.2.1), ``seed``
 and ``record_rate_hz``. Importing this module (done by ``standoff.scenarios``) registers
 
@@ -17,13 +16,12 @@ import-light.
 """
 
 import math
-from dataclasses import fields as dataclass_fields
 from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from ..simulation.config import Finite, NonNegative, Positive, Strict, TimeGrid, Vec2
+from ..simulation.config import Finite, Positive, SeekingParams, Strict, TimeGrid, Vec2
 from .metrics import _num, extend_metrics
 from .runner import register_runner
 from .schema import Meta, register_kind
@@ -39,80 +37,6 @@ class SeekingUAV(Strict):
 
     position: Vec2                          # (x, y) [m]
     heading: Finite                         # psi0 [rad], from +x counter-clockwise
-
-
-class SeekingLeaderLoss(Strict):
-    """faults.leader_loss: the leader (UAV 0) stops at ``time``; UAV 1 takes over
-    (``simulation.seeking`` module docstring: successor, observer hand-over)."""
-
-    time: NonNegative                       # t_loss [s], < duration
-
-
-class SeekingFaults(Strict):
-    """[faults] of a seeking scenario (reliability)."""
-
-    leader_loss: SeekingLeaderLoss | None = None
-
-
-class SeekingParams(Strict):
-    """The parameters of ``SeekingConfig``, one field each, same names, units and defaults.
-
-    Thesis symbols in the comments; Table 6.1 values are the defaults of ``SeekingConfig``.
-    """
-
-    leader_airspeed: Positive = 8.0              # v_1 [m/s]
-    follower_airspeed: Positive = 20.0           # v_i [m/s], > v_1 (§6.3.2)
-    leader_course_rate: Positive = 0.1           # w_1^0 [rad/s] of (6.36)/(6.38)
-    max_heading_rate: Positive = 0.5             # w_max [rad/s], input constraint (2.2)
-    saturation_slope: Positive = 50.0            # mu [1/rad] of (6.38)
-    formation_rate_margin: Positive = 5.0        # delta_w [m/s] of (6.42)
-    formation_gain: Positive = 5.0               # k_1 [1/m] of (6.42)
-    formation_radius: Positive = 100.0           # r_c [m] of (6.42)/(6.46)
-    desired_level: Positive = 600.0              # f_d [fu] of (6.32), in (0, f_max)
-    field: Literal["tanh", "gaussian", "quadratic"] = "tanh"  # field model (models.fields)
-    f_max: Positive = 800.0                      # peak value f_max [fu]
-    alpha: Positive = 1.0 / 1600.0               # alpha [m^-beta] of the tanh field
-    beta: Positive = 1.0                         # beta [-] of the tanh field
-    plume_sigma: Positive = 400.0                # sigma [m] of the Gaussian plume
-    quadratic_hessian: tuple[Finite, Finite, Finite] = (-1e-3, 0.0, -1e-3)  # (H_xx, H_xy, H_yy) [fu/m^2]
-    source_initial_position: Vec2 = (0.0, 0.0)   # r_s(0) [m]
-    source_velocity: Vec2 = (2.0, 4.0)           # v_s [m/s], Assumption 6.2: ||v_s|| < v_1
-    velocity_estimation: Literal["off", "observer", "true"] = "observer"  # v_s_hat: 0 | (6.21) | v_s
-    gradient_estimation: Literal["least_squares", "true"] = "least_squares"  # G: (6.4) | grad f
-    observer_sign_gain: NonNegative = 0.4        # k [fu/s] of (6.16)
-    observer_linear_gain: NonNegative = 1.0      # L [1/s] of (6.16)
-    observer_initial_velocity: Vec2 = (0.0, 0.0)  # v_s_hat(0) [m/s]
-    measurement_noise_std: NonNegative = 0.0     # std of the noise on every reading f [fu]
-    dt: Positive = 0.01                          # RK4 step [s]
-    duration: Positive = 1000.0                  # simulated time [s]
-    faults: SeekingFaults | None = None          # injected faults (reliability); None: none
-
-    @field_validator("dt")
-    @classmethod
-    def _dt_small(cls, v):
-        if v > 1.0:
-            raise ValueError(f"{v} s is not <= 1 s (RK4 step)")
-        return v
-
-    @model_validator(mode="after")
-    def _assumptions(self):
-        if not self.follower_airspeed > self.leader_airspeed:
-            raise ValueError(f"follower_airspeed = {self.follower_airspeed:.4g} m/s is not > "
-                             f"leader_airspeed = {self.leader_airspeed:.4g} m/s (v_i > v_1, §6.3.2)")
-        vs = math.hypot(*self.source_velocity)
-        if not vs < self.leader_airspeed:
-            raise ValueError(f"||source_velocity|| = {vs:.4g} m/s is not < leader_airspeed = "
-                             f"{self.leader_airspeed:.4g} m/s (Assumption 6.2)")
-        if not self.desired_level < self.f_max:
-            raise ValueError(f"desired_level = {self.desired_level:.4g} fu is not in (0, f_max) = "
-                             f"(0, {self.f_max:.4g}) fu: the level f = f_d does not exist")
-        if self.duration / self.dt > 5e7:
-            raise ValueError(f"duration / dt = {self.duration / self.dt:.3g} steps is not <= 5e7")
-        loss = self.faults.leader_loss if self.faults is not None else None
-        if loss is not None and not loss.time < self.duration:
-            raise ValueError(f"faults.leader_loss.time = {loss.time:.4g} s is not < duration = "
-                             f"{self.duration:.4g} s (the leader would never be lost)")
-        return self
 
 
 class SeekingScenario(TimeGrid, SeekingParams, Meta):
@@ -136,8 +60,7 @@ class SeekingScenario(TimeGrid, SeekingParams, Meta):
         """The ``SeekingConfig`` of this scenario (field by field, same names)."""
         from ..simulation.seeking import SeekingConfig
 
-        return SeekingConfig(**{f.name: getattr(self, f.name)
-                                for f in dataclass_fields(SeekingConfig)})
+        return SeekingConfig.model_validate(self.model_dump(include=set(SeekingParams.model_fields)))
 
     def initial_positions(self):
         """(N, 2) initial inertial positions [m], leader first."""

@@ -138,7 +138,8 @@ class InitialUAV(Strict):
 
 
 class TimeGrid:
-    """Step counts of a run with fields ``duration`` [s], ``dt`` [s], ``record_rate_hz`` [Hz]."""
+    """Step counts of a run with fields ``duration`` [s], ``dt`` [s] and, if recorded at a rate,
+    ``record_rate_hz`` [Hz]."""
 
     @property
     def n_steps(self):
@@ -148,9 +149,10 @@ class TimeGrid:
     @property
     def record_every(self):
         """Steps between two recorded samples (>= 1)."""
-        if self.record_rate_hz is None:
+        rate = getattr(self, "record_rate_hz", None)
+        if rate is None:
             return 1
-        return max(1, int(round(1.0 / (self.record_rate_hz * self.dt))))
+        return max(1, int(round(1.0 / (rate * self.dt))))
 
 
 class TrackingConfig(TimeGrid, Strict):
@@ -209,3 +211,71 @@ class TrackingConfig(TimeGrid, Strict):
         if self.control.airspeed_law != "temporal_separation":
             return 0.0
         return 2.0 * math.pi / self.uav_count
+
+
+class LeaderLoss(Strict):
+    """faults.leader_loss: the leader (UAV 0) stops at ``time``; UAV 1 takes over
+    (``simulation.seeking`` module docstring: successor, observer hand-over)."""
+
+    time: NonNegative                       # t_loss [s], < duration
+
+
+class SeekingFaults(Strict):
+    """[faults] of a seeking scenario (reliability)."""
+
+    leader_loss: LeaderLoss | None = None
+
+
+class SeekingParams(Strict):
+    """Parameters of the chapter-6 closed loop (``simulation.seeking.SeekingConfig`` adds its
+    kernel methods, ``scenarios.seeking.SeekingScenario`` the initial state and metadata).
+
+    Thesis symbols in the comments; defaults are Table 6.1, scenario two (r_c = 100 m).
+    """
+
+    leader_airspeed: Positive = 8.0              # v_1 [m/s]
+    follower_airspeed: Positive = 20.0           # v_i [m/s], > v_1 (§6.3.2)
+    leader_course_rate: Positive = 0.1           # w_1^0 [rad/s] of (6.36)/(6.38)
+    max_heading_rate: Positive = 0.5             # w_max [rad/s], input constraint (2.2)
+    saturation_slope: Positive = 50.0            # mu [1/rad] of (6.38)
+    formation_rate_margin: Positive = 5.0        # delta_w [m/s] of (6.42)
+    formation_gain: Positive = 5.0               # k_1 [1/m] of (6.42)
+    formation_radius: Positive = 100.0           # r_c [m] of (6.42)/(6.46)
+    desired_level: Positive = 600.0              # f_d [fu] of (6.32), in (0, f_max)
+    field: Literal["tanh", "gaussian", "quadratic"] = "tanh"  # field model (models.fields)
+    f_max: Positive = 800.0                      # peak value f_max [fu]
+    alpha: Positive = 1.0 / 1600.0               # alpha [m^-beta] of the tanh field
+    beta: Positive = 1.0                         # beta [-] of the tanh field
+    plume_sigma: Positive = 400.0                # sigma [m] of the Gaussian plume
+    quadratic_hessian: tuple[Finite, Finite, Finite] = (-1e-3, 0.0, -1e-3)  # (H_xx, H_xy, H_yy) [fu/m^2]
+    source_initial_position: Vec2 = (0.0, 0.0)   # r_s(0) [m]
+    source_velocity: Vec2 = (2.0, 4.0)           # v_s [m/s], Assumption 6.2: ||v_s|| < v_1
+    velocity_estimation: Literal["off", "observer", "true"] = "observer"  # v_s_hat: 0 | (6.21) | v_s
+    gradient_estimation: Literal["least_squares", "true"] = "least_squares"  # G: (6.4) | grad f
+    observer_sign_gain: NonNegative = 0.4        # k [fu/s] of (6.16)
+    observer_linear_gain: NonNegative = 1.0      # L [1/s] of (6.16)
+    observer_initial_velocity: Vec2 = (0.0, 0.0)  # v_s_hat(0) [m/s]
+    measurement_noise_std: NonNegative = 0.0     # std of the noise on every reading f [fu]
+    dt: TimeStep = 0.01                          # RK4 step [s], (0, 1]
+    duration: Positive = 1000.0                  # simulated time [s]
+    faults: SeekingFaults | None = None          # injected faults (reliability); None: none
+
+    @model_validator(mode="after")
+    def _assumptions(self):
+        if not self.follower_airspeed > self.leader_airspeed:
+            raise ValueError(f"follower_airspeed = {self.follower_airspeed:.4g} m/s is not > "
+                             f"leader_airspeed = {self.leader_airspeed:.4g} m/s (v_i > v_1, §6.3.2)")
+        vs = math.hypot(*self.source_velocity)
+        if not vs < self.leader_airspeed:
+            raise ValueError(f"||source_velocity|| = {vs:.4g} m/s is not < leader_airspeed = "
+                             f"{self.leader_airspeed:.4g} m/s (Assumption 6.2)")
+        if not self.desired_level < self.f_max:
+            raise ValueError(f"desired_level = {self.desired_level:.4g} fu is not in (0, f_max) = "
+                             f"(0, {self.f_max:.4g}) fu: the level f = f_d does not exist")
+        if self.duration / self.dt > 5e7:
+            raise ValueError(f"duration / dt = {self.duration / self.dt:.3g} steps is not <= 5e7")
+        loss = self.faults.leader_loss if self.faults is not None else None
+        if loss is not None and not loss.time < self.duration:
+            raise ValueError(f"faults.leader_loss.time = {loss.time:.4g} s is not < duration = "
+                             f"{self.duration:.4g} s (the leader would never be lost)")
+        return self

@@ -49,7 +49,6 @@ values); before t_loss the run is bit-identical to the fault-free one (tested).
 """
 
 import math
-from dataclasses import dataclass
 
 import numba as nb
 import numpy as np
@@ -63,6 +62,7 @@ from ..models.fields import (FIELD_N_PARAMS, field_gradient, field_kind_id, fiel
                              gaussian_field_params, quadratic_field_params, tanh_field_params)
 from ..models.kinematics import constrain_inputs, unicycle_rates
 from ..numerics import wrap_to_pi
+from .config import LeaderLoss, SeekingFaults, SeekingParams, TimeGrid  # noqa: F401  (re-exported)
 from .result import STATUS_NONFINITE, STATUS_OK, Signal, SimulationResult
 from .rk4 import all_finite, rk4_stage, rk4_update
 
@@ -436,98 +436,17 @@ def simulate_seeking_batch(state, params, seeds, dt, n_steps, record_every, rec,
 
 
 # --- Python side -----------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class LeaderLoss:
-    """The leader (UAV 0) stops at ``time`` [s]; UAV ``SUCCESSOR`` takes over (module docstring)."""
-
-    time: float                               # t_loss [s], >= 0
-
-
-@dataclass(frozen=True)
-class SeekingFaults:
-    """Injected faults of the seeking loop (reliability). Any object with these attributes
-    works (the scenario file's ``[faults]`` model is passed as is)."""
-
-    leader_loss: LeaderLoss | None = None
-
-
-@dataclass(frozen=True)
-class SeekingConfig:
-    """Parameters of the chapter-6 closed loop; defaults = Table 6.1, scenario two (r_c = 100 m).
-
-    Thesis symbols in the comments. Validated on construction (ValueError).
+class SeekingConfig(TimeGrid, SeekingParams):
+    """Parameters of the chapter-6 closed loop (fields and validation: ``SeekingParams``),
+    with the kernel's parameter row and field description. Frozen; invalid values raise a
+    ``ValueError`` (pydantic) naming the field.
     """
-
-    leader_airspeed: float = 8.0              # v_1 [m/s], Table 6.1
-    follower_airspeed: float = 20.0           # v_i [m/s] (all followers), > v_1 (§6.3.2)
-    leader_course_rate: float = 0.1           # w_1^0 [rad/s] of (6.36)/(6.38)
-    max_heading_rate: float = 0.5             # w_max [rad/s], input constraint (2.2)
-    saturation_slope: float = 50.0            # mu [1/rad] of (6.38)
-    formation_rate_margin: float = 5.0        # delta_w [m/s] of (6.42)
-    formation_gain: float = 5.0               # k_1 [1/m] of (6.42)
-    formation_radius: float = 100.0           # r_c [m] of (6.42)/(6.46)
-    desired_level: float = 600.0              # f_d [fu] of (6.32)
-    field: str = "tanh"                       # "tanh" (§6.4) | "gaussian" | "quadratic"
-    f_max: float = 800.0                      # peak value f_max [fu]
-    alpha: float = 1.0 / 1600.0               # alpha [m^-beta] of the tanh field
-    beta: float = 1.0                         # beta [-] of the tanh field
-    plume_sigma: float = 400.0                # sigma [m] of the Gaussian plume
-    quadratic_hessian: tuple = (-1e-3, 0.0, -1e-3)  # (H_xx, H_xy, H_yy) [fu/m^2], quadratic
-    source_initial_position: tuple = (0.0, 0.0)     # r_s(0) [m], §6.4
-    source_velocity: tuple = (2.0, 4.0)       # v_s = (v_sx, v_sy) [m/s], Assumption 6.2
-    velocity_estimation: str = "observer"     # "off" (v_s_hat = 0) | "observer" | "true" (test)
-    gradient_estimation: str = "least_squares"  # "least_squares" (6.4) | "true" (test)
-    observer_sign_gain: float = 0.4           # k [fu/s] of (6.16), Table 6.1
-    observer_linear_gain: float = 1.0         # L [1/s] of (6.16), see estimators.source_velocity
-    observer_initial_velocity: tuple = (0.0, 0.0)   # v_s_hat(0) [m/s]
-    measurement_noise_std: float = 0.0        # std of the noise on every reading f [fu]
-    dt: float = 0.01                          # RK4 step [s]
-    duration: float = 1000.0                  # simulated time [s]
-    faults: SeekingFaults | None = None       # injected faults; None: none
-
-    def __post_init__(self):
-        positive = ("leader_airspeed", "follower_airspeed", "leader_course_rate",
-                    "max_heading_rate", "saturation_slope", "formation_rate_margin",
-                    "formation_gain", "formation_radius", "desired_level", "f_max", "alpha",
-                    "beta", "plume_sigma", "dt", "duration")
-        for name in positive:
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be a finite positive number, got {v!r}")
-        for name in ("observer_sign_gain", "observer_linear_gain", "measurement_noise_std"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v >= 0):
-                raise ValueError(f"{name} must be finite and >= 0, got {v!r}")
-        if not self.follower_airspeed > self.leader_airspeed:
-            raise ValueError("follower_airspeed must exceed leader_airspeed (v_i > v_1, §6.3.2)")
-        if math.hypot(*self.source_velocity) >= self.leader_airspeed:
-            raise ValueError("||source_velocity|| must be below leader_airspeed (Assumption 6.2)")
-        field_kind_id(self.field)
-        if self.velocity_estimation not in _VELOCITY_MODES:
-            raise ValueError(f"velocity_estimation must be one of {sorted(_VELOCITY_MODES)}")
-        if self.gradient_estimation not in _GRADIENT_MODES:
-            raise ValueError(f"gradient_estimation must be one of {sorted(_GRADIENT_MODES)}")
-        for name in ("quadratic_hessian",):
-            if len(getattr(self, name)) != 3:
-                raise ValueError(f"{name} must have 3 entries")
-        for name in ("source_initial_position", "source_velocity", "observer_initial_velocity"):
-            if len(getattr(self, name)) != 2:
-                raise ValueError(f"{name} must have 2 entries")
-        t_loss = self.leader_loss_time
-        if t_loss is not None and not (math.isfinite(t_loss) and 0.0 <= t_loss < self.duration):
-            raise ValueError(f"faults.leader_loss.time = {t_loss!r} s must be in [0, duration = "
-                             f"{self.duration!r}) s")
 
     @property
     def leader_loss_time(self):
         """t_loss [s] of the leader loss, or None."""
         loss = getattr(self.faults, "leader_loss", None)
         return None if loss is None else float(loss.time)
-
-    @property
-    def n_steps(self):
-        """Number of RK4 steps, round(duration / dt)."""
-        return int(round(self.duration / self.dt))
 
     def field_params(self):
         """(kind id, parameter vector) of the configured field (``models.fields``)."""

@@ -578,7 +578,7 @@ CH6_LEVEL_FRACTION = 0.95   # held (i): |f_1 - f_d| inside the region for >= 95 
 def _ch6_draw(rng, n):
     from ..simulation.seeking import SeekingConfig
 
-    v1 = SeekingConfig.leader_airspeed
+    v1 = SeekingConfig.model_fields["leader_airspeed"].default
     speed = v1 * CH6_SPEED_FRACTION * rng.uniform(0.0, 1.0, n)
     ang = rng.uniform(-math.pi, math.pi, n)
     r0 = rng.uniform(CH6_R0[0], CH6_R0[1], n)
