@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from _domain import PI, floats, speeds
+from _domain import PI, floats
 from hypothesis import given
 
 from standoff.analysis.tracking import (course_error_decay_rate, course_error_envelope,

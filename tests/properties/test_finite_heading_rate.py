@@ -4,7 +4,7 @@ lambda_u = 0 (v_r = 0), where the feedforward chi_d'/lambda_u was 0/0 = NaN befo
 
 import math
 
-from _domain import PI, angles, distances, floats, speeds
+from _domain import PI, angles, floats, speeds
 from hypothesis import given
 
 from standoff.control.heading_rate import (guarded_course_rate_gain, saturated_heading_rate,

@@ -4,7 +4,7 @@ just below -pi, a bug found and fixed here), saturate and sign stay in range."""
 import math
 
 import numpy as np
-from _domain import BELOW_MINUS_PI, PI, angles, floats
+from _domain import BELOW_MINUS_PI, PI, floats
 from hypothesis import given
 from hypothesis import strategies as st
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from standoff.scenarios.claims import evaluate
-from standoff.scenarios.registry import load_scenario, shipped
+from standoff.scenarios.registry import shipped
 
 FAULTS = sorted(s for s in shipped() if s.startswith("faults."))
 

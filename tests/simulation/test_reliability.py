@@ -1,7 +1,6 @@
 """Simulator reliability: the non-finite guard stops only the bad run and names it, the laws
 stay finite at v_r = 0 inside the loop, recording at record_rate_hz bounds memory."""
 
-import math
 
 import numpy as np
 import pytest

@@ -19,7 +19,7 @@ import math
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, model_validator
 
 from ..simulation.config import Finite, Positive, SeekingParams, Strict, TimeGrid, Vec2
 from .metrics import _num, extend_metrics

@@ -62,7 +62,7 @@ from ..models.fields import (FIELD_N_PARAMS, field_gradient, field_kind_id, fiel
                              gaussian_field_params, quadratic_field_params, tanh_field_params)
 from ..models.kinematics import constrain_inputs, unicycle_rates
 from ..numerics import wrap_to_pi
-from .config import LeaderLoss, SeekingFaults, SeekingParams, TimeGrid  # noqa: F401  (re-exported)
+from .config import LeaderLoss, SeekingFaults, SeekingParams, TimeGrid  # noqa: F401  (faults re-exported)
 from .result import STATUS_NONFINITE, STATUS_OK, Signal, SimulationResult
 from .rk4 import all_finite, rk4_stage, rk4_update
 

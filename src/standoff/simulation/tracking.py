@@ -36,7 +36,8 @@ from ..guidance.adversarial import threat_angle
 from ..guidance.standoff import course_error_and_rate, desired_course, desired_course_u
 from ..guidance.temporal_phase import (orbit_desired_heading_u, separation_error, temporal_phase,
                                       temporal_phase_table)
-from ..models.kinematics import constrain_inputs, relative_velocity, relative_velocity_and_gain
+from ..models.kinematics import (constrain_inputs, heading_rate_lag, relative_velocity,
+                                 relative_velocity_and_gain)
 from ..numerics import wrap_to_pi
 from .result import STATUS_OK, Signal, SimulationResult
 from .rk4 import all_finite, rk4_stage, rk4_update
@@ -128,7 +129,6 @@ M_FINAL_COURSE_ERROR = 15       # |chi_e| at the end [rad]
 M_STEPS = 16                # steps simulated
 M_COUNT = 17
 
-_TWO_PI = 2.0 * math.pi
 #: Below this |chi_e| [rad] the course error is rounding noise (~1e-14 once converged); the
 #: Lemma 3.3 ratio, whose envelope keeps shrinking as exp(-k2 t), is not evaluated there.
 CHI_E_FLOOR = 1e-9
@@ -239,7 +239,7 @@ def _rates(state, meas, cs, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, out):
         out[i, S_X], out[i, S_Y] = relative_velocity(v, cs[i, 0], cs[i, 1], ttrue_x, ttrue_y)
         if p[P_LAG] > 0.0:
             out[i, S_PSI] = state[i, S_PSI_RATE]
-            out[i, S_PSI_RATE] = p[P_LAG] * (u - state[i, S_PSI_RATE])
+            out[i, S_PSI_RATE] = heading_rate_lag(u, state[i, S_PSI_RATE], p[P_LAG])
         else:
             out[i, S_PSI] = u
         if p[P_OBSERVER] > 0.5:
