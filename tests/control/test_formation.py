@@ -11,10 +11,11 @@ from hypothesis import strategies as st
 from standoff.control.formation import (
     MIN_COURSE_RATE_GAIN, follower_heading_rate, follower_heading_rate_u, follower_relative_motion,
     formation_course_rate, formation_course_rate_u, formation_lyapunov, formation_lyapunov_rate,
-    formation_lyapunov_rate_u, formation_lyapunov_u, leader_course_rate_saturated,
+    formation_lyapunov_rate_u, formation_lyapunov_u, formation_spacing_airspeed, leader_course_rate_saturated,
     leader_course_rate_saturated_u, leader_course_rate_sliding, leader_course_rate_sliding_u,
     leader_heading_rate, leader_heading_rate_u, saturated_follower_heading_rate,
     saturated_follower_heading_rate_u)
+from standoff.guidance.temporal_phase import orbit_period, orbit_relative_speed, temporal_phase_table
 from standoff.models.kinematics import course_rate_gain
 
 PI = math.pi
@@ -159,3 +160,82 @@ def test_ufunc_twins_equal_loops():
                                   np.vectorize(formation_lyapunov)(x, y, a, 100.0))
     np.testing.assert_array_equal(formation_lyapunov_rate_u(x, y, a, DW, K1),
                                   np.vectorize(formation_lyapunov_rate)(x, y, a, DW, K1))
+
+
+# --------------------------------------------------------------------------- spacing (ours)
+RC = 100.0
+
+
+def _orbit_point(theta, psi_1):
+    """Position on the orbit r_c around the leader [m], clock angle theta measured from psi_1."""
+    return RC * math.cos(theta + psi_1), RC * math.sin(theta + psi_1)
+
+
+def _angle_after(theta0, seconds):
+    """Clock angle reached from theta0 after ``seconds`` on the orbit (leader straight along x,
+    follower at v_i): theta' = v_rd(theta) / r_c, integrated by scipy, not by the table."""
+    from scipy.integrate import solve_ivp
+
+    sol = solve_ivp(lambda t, th: [orbit_relative_speed(th[0], VI, V1, 0.0) / RC], (0.0, seconds),
+                    [theta0], rtol=1e-12, atol=1e-12)
+    return sol.y[0, -1]
+
+
+@pytest.mark.parametrize("psi_1", [0.0, 1.0, -2.5])
+@pytest.mark.parametrize("theta_self", [-2.0, 0.3, 2.9])
+def test_spacing_is_zero_one_temporal_separation_apart(psi_1, theta_self):
+    # GIVEN a leader flying straight at v_1 with heading psi_1 and two followers on the orbit r_c,
+    # the one ahead reached from this one's clock angle in exactly T_tau / 3 (integrated
+    # independently), THEN Delta tau = 0 for tau_d = 2 pi / 3 and the command is v_i; a lag
+    # (this one 0.2 rad behind that) gives Delta tau > 0 and a faster command (Remark 5.7).
+    table = temporal_phase_table(RC, VI, V1, 0.0)
+    theta_ahead = _angle_after(theta_self, orbit_period(RC, VI, V1, 0.0) / 3.0)
+    ax, ay = _orbit_point(theta_ahead, psi_1)
+    sx, sy = _orbit_point(theta_self, psi_1)
+    v, dtau = formation_spacing_airspeed(ax, ay, sx, sy, psi_1, table, 2 * PI / 3, VI, 4.0, RC)
+    assert abs(dtau) < 1e-9 and v == pytest.approx(VI, abs=1e-8)
+    bx, by = _orbit_point(theta_self - 0.2, psi_1)
+    v_lag, dtau_lag = formation_spacing_airspeed(ax, ay, bx, by, psi_1, table, 2 * PI / 3, VI,
+                                                 4.0, RC)
+    assert dtau_lag > 0.1 and VI < v_lag <= VI + 4.0
+
+
+@settings(max_examples=150, deadline=None)
+@given(coord, coord, coord, coord, angle)
+def test_spacing_airspeed_is_finite(ax, ay, sx, sy, psi_1):
+    # singular points included: followers on the leader (0, 0) or on each other
+    table = temporal_phase_table(RC, VI, V1, 0.0)
+    v, dtau = formation_spacing_airspeed(ax, ay, sx, sy, psi_1, table, PI / 2, VI, 4.0, RC)
+    assert math.isfinite(v) and -PI <= dtau < PI
+
+
+def _follower_offset_after(gain, seconds, offset=10.0, dt=0.01):
+    """sqrt(V) of (6.46) after ``seconds`` for a follower started on the circle r_c + offset
+    around a leader flying straight (heading 0), RK4 on (2.1) with the controller of (6.41)-(6.42)
+    (Table 6.1 but k_1 = ``gain``)."""
+    def rates(s):
+        u = saturated_follower_heading_rate(s[3] - s[0], s[4] - s[1], VI, s[5], V1, 0.0, 0.0, RC,
+                                            DW, gain, WMAX)
+        return np.array([V1, 0.0, 0.0, VI * math.cos(s[5]), VI * math.sin(s[5]), u])
+
+    s = np.array([0.0, 0.0, 0.0, 0.0, -(RC + offset), 0.0])   # right of the leader, heading east
+    for _ in range(int(round(seconds / dt))):
+        a = rates(s)
+        b = rates(s + 0.5 * dt * a)
+        c = rates(s + 0.5 * dt * b)
+        d = rates(s + dt * c)
+        s = s + dt / 6.0 * (a + 2 * b + 2 * c + d)
+    _, chi = follower_relative_motion(VI, s[5], V1, 0.0)
+    return math.sqrt(formation_lyapunov(s[3] - s[0], s[4] - s[1], chi, RC))
+
+
+def test_concentric_circle_is_a_slow_manifold_not_an_unstable_point():
+    # The thesis calls the set V' = 0, V != 0 an unstable equilibrium (after (6.46)). GIVEN a
+    # follower 10 m outside r_c on the concentric circle THEN with Table 6.1's k_1 = 5 it stays
+    # near such a circle: the centre c_i keeps rotating with the follower and |c_i| decays only as
+    # exp(-t <v_i1^2> / (d^2 delta_w k_1)), <v_i1^2> = v_i^2 + v_1^2, d = r_c + 10 (docs/notes.md);
+    # with a small gain k_1 = 0.05 /m, c_i -> 0 within 200 s.
+    d = RC + 10.0
+    predicted = 10.0 * math.exp(-200.0 * (VI ** 2 + V1 ** 2) / (d * d * DW * K1))
+    assert _follower_offset_after(K1, 200.0) == pytest.approx(predicted, rel=0.15)
+    assert _follower_offset_after(0.05, 200.0) < 0.01

@@ -133,3 +133,24 @@ def test_record_every_zero_keeps_only_the_final_state():
 def test_config_is_validated(kwargs):
     with pytest.raises(ValueError):
         SeekingConfig(**kwargs)
+
+
+def test_formation_spacing_spreads_the_followers_and_improves_the_gradient():
+    # The thesis (§6.4): "since UAVs are not evenly distributed along the circular orbit, there
+    # always exists gradient estimate error". GIVEN ch6.s2's start with the followers spaced by
+    # (5.9) in temporal phase (Delta v = 4 m/s, k_1 = 0.5 /m) THEN the late separation errors are
+    # under a quarter of tau_d = pi / 2, the first follower flies v_i, the others stay within
+    # v_i +- Delta v, and the mean gradient error over the second half falls below 0.6 times the
+    # unspaced run's; with the margin 0 no airspeed moves and Delta tau is NaN (the thesis's loop).
+    base = dict(duration=2000.0, formation_gain=0.5)
+    spaced = simulate_seeking(SeekingConfig(formation_spacing_margin=4.0, **base), POSITIONS,
+                              HEADINGS, record_every=100)
+    plain = simulate_seeking(SeekingConfig(**base), POSITIONS, HEADINGS, record_every=100)
+    assert np.all(spaced.metrics["separation_error_max_late"][0, 1:] < math.pi / 8)
+    v = spaced["airspeed"][:, 0]
+    assert np.all(v[:, 0] == 8.0) and np.all(v[:, 1] == 20.0)
+    assert np.all((v[:, 2:] >= 16.0) & (v[:, 2:] <= 24.0)) and np.ptp(v[:, 2:]) > 0.5
+    assert (spaced.metrics["gradient_error_mean"][0]
+            < 0.6 * plain.metrics["gradient_error_mean"][0])
+    assert np.all(plain["airspeed"][:, 0, 1:] == 20.0)
+    assert np.all(np.isnan(plain["separation_error"]))

@@ -14,14 +14,21 @@ prescribes the rate chi_i'; differentiating v_i e(psi_i) - v_1 e(psi_1) = v_i1 e
 projecting on e(chi_i + pi/2) gives the heading rate (6.41) that produces that chi_i' given
 the leader's actual heading rate u_1. When |psi_i'| is cut at w_max the prescribed chi_i' is
 not achieved, and V of (6.46) may grow.
+
+Spacing (ours, not in the thesis): ``formation_spacing_airspeed`` spaces the followers evenly in
+temporal phase with chapter 5's (5.4), (5.6) and (5.9), the leader playing the moving target
+(docs/ch6.md, "Formation spacing"). (6.41) is used as printed with the varying airspeed: it omits
+the v_i' term, small while the airspeed follows the slowly varying Delta tau_i.
 """
 
 import math
 
 import numba as nb
 
+from ..guidance.temporal_phase import separation_error, temporal_phase
 from ..models.kinematics import relative_course, relative_speed
 from ..numerics import EPSILON, sat, saturate, sign, ufunc_twin, wrap_to_pi
+from .airspeed import follower_airspeed as separation_airspeed
 
 #: lambda_u of (2.6)/(6.31) is >= 1/2 whenever ||v_s_hat|| < v_1 (§2.2:
 #: lambda_u - 1/2 = (v^2 - |T|^2) / (2 v_r^2)). u_1 = chi_1' / lambda_u uses
@@ -153,6 +160,40 @@ def formation_lyapunov_rate(relative_x, relative_y, relative_course_, rate_margi
     [m^2/s]; the rate of V along the unsaturated closed loop (6.41)-(6.42)."""
     s = relative_x * math.cos(relative_course_) + relative_y * math.sin(relative_course_)
     return -2.0 * rate_margin * s * math.tanh(gain * s)
+
+
+# --------------------------------------------------------------------------- spacing (ours, after ch. 5)
+@nb.njit(cache=True)
+def formation_temporal_phase(relative_x, relative_y, leader_heading, table):
+    """Temporal phase (5.4) of a follower on its orbit around the leader [rad] (ours).
+
+    Chapter 5's moving target is here the leader: in the frame turned by psi_1 its velocity is
+    T = (v_1, 0), so the clock angle is theta = atan2(y_i1, x_i1) - psi_1 and ``table`` is
+    ``temporal_phase_table(r_c, v_i, v_1, 0)`` (the orbit of (6.42) is counter-clockwise, like
+    (5.2)'s). Exact for a leader flying straight; the leader's own turn rate (|u_1| <= w_1^0 /
+    lambda_u) makes it an approximation.
+    """
+    return temporal_phase(math.atan2(relative_y, relative_x) - leader_heading, table)
+
+
+@nb.njit(cache=True)
+def formation_spacing_airspeed(ahead_x, ahead_y, relative_x, relative_y, leader_heading, table,
+                               desired_separation, nominal_airspeed, airspeed_margin,
+                               formation_radius):
+    """Follower airspeed spacing the formation evenly in temporal phase (ours): (5.9) with the
+    separation error (5.6) of the phases ``formation_temporal_phase`` around the leader.
+
+    (ahead_x, ahead_y) and (relative_x, relative_y) [m] are the follower ahead and this one
+    relative to the leader, tau_d = ``desired_separation`` [rad] (2 pi / number of followers),
+    v = ``nominal_airspeed`` [m/s], Delta v = ``airspeed_margin`` [m/s], r_d = r_c. Returns
+    (v_i command [m/s], not clamped: the caller applies (2.2); Delta tau_i [rad]).
+    """
+    dtau = separation_error(formation_temporal_phase(ahead_x, ahead_y, leader_heading, table),
+                            formation_temporal_phase(relative_x, relative_y, leader_heading, table),
+                            desired_separation)
+    v = separation_airspeed(nominal_airspeed, airspeed_margin, dtau, math.hypot(ahead_x, ahead_y),
+                            math.hypot(relative_x, relative_y), formation_radius)
+    return v, dtau
 
 
 leader_course_rate_sliding_u = ufunc_twin(leader_course_rate_sliding, _F8_3)

@@ -245,14 +245,17 @@ def seeking_metrics(scenario, result, metrics, run=0):
 
     From the kernel's streaming metrics (every step): ``level_error_rms`` [fu] (second half),
     ``gradient_error_mean`` / ``_max`` [fu/m], ``leader_mean_distance_to_source_m``,
-    ``velocity_estimate_error_mean_m_s``, saturation and ill-conditioning fractions, per follower
+    ``velocity_estimate_error_mean_m_s``, saturation and ill-conditioning fractions,
+    ``separation_error_max_late_rad`` (spacing on: max |Delta tau_i| over the spaced followers and
+    the last 20 %), per follower
     ``formation_radius_error_rms_m`` / ``_max_m`` (last 20 %). From the recorded samples:
     ``formation_radius_error_m`` per follower, mean |d_i1 - r_c| over the last 20 % (the kernel
     keeps the RMS, not the mean), ``final_source_velocity_estimate`` [m/s], the leader-source
     distance range, and the region / bound fractions of (6.35) and (6.27) (recorded samples;
     the ``*_all_steps`` ones are the kernel's, over every step). Leader loss: ``leader_loss_time_s``,
     ``level_error_rms_pre_fault`` [fu] (RMS over [t_loss / 2, t_loss)), ``level_error_rms_late``
-    [fu] (last 20 %), ``level_error_recovery_ratio`` (late / pre-fault), ``final_leader_index``, ``lost_leader_displacement_m`` (how far UAV 0 moved
+    [fu] (last 20 %), ``level_error_recovery_ratio`` (late / pre-fault), ``final_leader_index``,
+    ``lost_leader_displacement_m`` (how far UAV 0 moved
     after t_loss: 0 when frozen), ``new_leader_airspeed_range_m_s`` (UAV 1's airspeed after
     t_loss); the formation metrics then cover the UAVs that are followers over the last 20 %
     (None for the others), and each UAV's ``role`` is its role at the end.
@@ -304,6 +307,8 @@ def seeking_metrics(scenario, result, metrics, run=0):
         "gradient_ill_conditioned_fraction": _num(km["gradient_ill_conditioned_fraction"]),
     })
     metrics["level_error_rms_late"] = _num(km["level_error_rms_late"])
+    if scenario.formation_spacing_margin > 0:
+        metrics["separation_error_max_late_rad"] = _num(np.nanmax(km["separation_error_max_late"]))
     metrics["level_error_inside_region_fraction_all_steps"] = _num(
         km["level_error_inside_region_fraction"])
     metrics["velocity_error_inside_pointwise_bound_fraction_all_steps"] = _num(

@@ -241,6 +241,7 @@ class SeekingParams(Strict):
     formation_rate_margin: Positive = 5.0        # delta_w [m/s] of (6.42)
     formation_gain: Positive = 5.0               # k_1 [1/m] of (6.42)
     formation_radius: Positive = 100.0           # r_c [m] of (6.42)/(6.46)
+    formation_spacing_margin: NonNegative = 0.0  # Delta v [m/s] of (5.9) spacing the followers (ours); 0: off
     desired_level: Positive = 600.0              # f_d [fu] of (6.32), in (0, f_max)
     field: Literal["tanh", "gaussian", "quadratic"] = "tanh"  # field model (models.fields)
     f_max: Positive = 800.0                      # peak value f_max [fu]
@@ -265,6 +266,11 @@ class SeekingParams(Strict):
         if not self.follower_airspeed > self.leader_airspeed:
             raise ValueError(f"follower_airspeed = {self.follower_airspeed:.4g} m/s is not > "
                              f"leader_airspeed = {self.leader_airspeed:.4g} m/s (v_i > v_1, §6.3.2)")
+        dv = self.formation_spacing_margin
+        if dv > 0 and not self.follower_airspeed - dv > self.leader_airspeed:
+            raise ValueError(f"formation_spacing_margin = {dv:.4g} m/s is not < follower_airspeed - "
+                             f"leader_airspeed = {self.follower_airspeed - self.leader_airspeed:.4g}"
+                             f" m/s (every follower airspeed v_i - Delta v must stay > v_1, §6.3.2)")
         vs = math.hypot(*self.source_velocity)
         if not vs < self.leader_airspeed:
             raise ValueError(f"||source_velocity|| = {vs:.4g} m/s is not < leader_airspeed = "

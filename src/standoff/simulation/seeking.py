@@ -11,7 +11,11 @@ closed loop of the thesis's analysis):
 3. the source velocity used by the laws is v_s_hat of the adaptive observer (6.16)/(6.21),
    or 0 (no estimation: the thesis's scenario one), or the true v_s (a test option);
 4. the leader steers its relative course to chi_1^d of (6.32) with (6.38) mapped by (6.28);
-5. each follower applies (6.42) mapped by (6.41) with the leader's applied heading rate;
+5. each follower applies (6.42) mapped by (6.41) with the leader's applied heading rate, at
+   v_i or, with ``formation_spacing_margin`` > 0 (ours), at the airspeed (5.9) that spaces the
+   followers evenly in temporal phase (``control.formation.formation_spacing_airspeed``; the
+   first active follower in index order flies v_i, each next one follows the one before it,
+   tau_d = 2 pi / number of followers);
 6. every heading rate passes the input constraints (2.2) (``constrain_inputs``).
 
 Runs are independent (``prange`` over the leading run axis B); each is seeded inside the
@@ -42,7 +46,8 @@ step, like the noise):
   the rule of the start (docs/ch6.md item 9): f_hat estimates f *at the leader*, which jumps by
   ~||grad f|| r_c ~ 47 fu at the hand-over, and (6.21) would turn that jump into a
   v_s_hat' = -Delta f G of ~20 m/s^2 for the ~1 s the L term takes to absorb it;
-* the other followers apply (6.42)/(6.41) around the new leader.
+* the other followers apply (6.42)/(6.41) around the new leader (spaced: a chain one shorter,
+  tau_d = 2 pi / (n - 2)).
 
 The same law functions run before and after the switch (they take the acting leader's
 values); before t_loss the run is bit-identical to the fault-free one (tested).
@@ -54,9 +59,11 @@ import numba as nb
 import numpy as np
 
 from ..control.formation import leader_heading_rate, saturated_follower_heading_rate
-from ..control.formation import follower_relative_motion, formation_lyapunov
+from ..control.formation import (follower_relative_motion, formation_lyapunov,
+                                 formation_spacing_airspeed)
 from ..estimators.gradient import GRADIENT_OK, least_squares_gradient
 from ..estimators.source_velocity import observer_rates, velocity_error_bound
+from ..guidance.temporal_phase import temporal_phase_table
 from ..guidance.level import desired_relative_course, leader_relative_motion, level_error_bound
 from ..models.fields import (FIELD_N_PARAMS, field_gradient, field_kind_id, field_value,
                              gaussian_field_params, quadratic_field_params, tanh_field_params)
@@ -99,7 +106,8 @@ P_FIELD_KIND = 16           # FIELD_* of models.fields
 P_FIELD_PARAMS = 17         # first of FIELD_N_PARAMS field parameters
 P_LEADER_LOSS_TIME = P_FIELD_PARAMS + FIELD_N_PARAMS  # t_loss [s] of the leader loss; < 0: none
 P_SUCCESSOR = P_LEADER_LOSS_TIME + 1  # index of the UAV that takes over as leader
-P_COUNT = P_SUCCESSOR + 1
+P_SPACING_MARGIN = P_SUCCESSOR + 1   # Delta v [m/s] of the follower spacing (ours); 0: off
+P_COUNT = P_SPACING_MARGIN + 1
 
 #: The UAV that takes over after a leader loss: the first follower (module docstring).
 SUCCESSOR = 1
@@ -122,7 +130,8 @@ R_AIRSPEED, R_ROLE = 21, 22                      # per UAV: airspeed [m/s] (0: f
 R_LEADER_INDEX, R_LEADER_FIELD = 23, 24          # row 0: acting leader, true f at it [fu]
 R_LEADER_X, R_LEADER_Y, R_LEADER_PSI = 25, 26, 27  # row 0: acting leader's position, heading
 R_LEADER_RELATIVE_SPEED = 28                     # row 0: v_1r of (6.29) w.r.t. v_s_hat [m/s]
-R_COUNT = 29
+R_SEPARATION_ERROR = 29                          # spaced followers: Delta tau_i [rad], else NaN
+R_COUNT = 30
 
 ROLE_LEADER, ROLE_FOLLOWER, ROLE_LOST = 0, 1, 2
 
@@ -146,7 +155,8 @@ M_LEVEL_INSIDE = 15         # 2nd-half steps with |f_1 - f_d| <= region after (6
 M_VELOCITY_INSIDE = 16      # 2nd-half steps with ||Dv_s|| <= (6.27) read pointwise   (row 0)
 M_VELOCITY_ERROR_MAX = 17   # max ||v_s_hat - v_s||, second half                  (row 0)
 M_GRADIENT_NORM_MIN = 18    # min ||G||, second half (valid once M_HALF_STEPS > 0) (row 0)
-M_COUNT = 19
+M_SEPARATION_MAX = 19       # max |Delta tau_i|, last 20 % (spaced followers; else 0)
+M_COUNT = 20
 
 
 @nb.njit(cache=True)
@@ -176,12 +186,13 @@ def _is_lost(leader, i):
 
 
 @nb.njit(cache=True)
-def _closed_loop(state, noise, p, leader, xs, ys, fm, lx, ly, lf, u, sig, out):
+def _closed_loop(state, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, sig, out):
     """One evaluation of the closed loop at ``state`` (N, S_COUNT) with UAV ``leader`` leading.
 
-    Fills the applied heading rates ``u`` (N,), the signals ``sig`` (N, R_COUNT) and the
-    state derivative ``out`` (N, S_COUNT). ``xs, ys, fm`` (N,) are work arrays (per UAV),
-    ``lx, ly, lf`` (N,) the active UAVs' positions and readings, the leader first, for (6.4).
+    Fills the applied heading rates ``u`` and airspeeds ``va`` (N,), the signals ``sig``
+    (N, R_COUNT) and the state derivative ``out`` (N, S_COUNT). ``xs, ys, fm`` (N,) are work
+    arrays (per UAV), ``lx, ly, lf`` (N,) the active UAVs' positions and readings, the leader
+    first, for (6.4). ``table``: the followers' temporal-phase table (``spacing_table``).
     """
     n = state.shape[0]
     kind = int(p[P_FIELD_KIND])
@@ -226,7 +237,27 @@ def _closed_loop(state, noise, p, leader, xs, ys, fm, lx, ly, lf, u, sig, out):
     sig[leader, R_RELATIVE_COURSE] = chi1
     sig[leader, R_LEADER_DISTANCE] = 0.0
     sig[leader, R_LYAPUNOV] = 0.0
-    # 5. followers (and the frozen old leader)
+    # 5a. follower airspeeds: v_i, or with spacing (ours) (5.9) on the follower ahead in index
+    # order, tau_d = 2 pi / (number of followers); the first follower flies v_i, like (5.8)
+    dv = p[P_SPACING_MARGIN]
+    n_fol = 0
+    for i in range(n):
+        if i != leader and not _is_lost(leader, i):
+            n_fol += 1
+    ahead = -1
+    for i in range(n):
+        va[i] = vi
+        sig[i, R_SEPARATION_ERROR] = math.nan
+        if i == leader or _is_lost(leader, i):
+            continue
+        if dv > 0.0 and ahead >= 0:
+            v_cmd, dtau = formation_spacing_airspeed(
+                xs[ahead] - xs[leader], ys[ahead] - ys[leader], xs[i] - xs[leader],
+                ys[i] - ys[leader], psi1, table, 2.0 * math.pi / n_fol, vi, dv, rc)
+            va[i], _ = constrain_inputs(v_cmd, 0.0, vi - dv, vi + dv, w_max)
+            sig[i, R_SEPARATION_ERROR] = dtau
+        ahead = i
+    # 5b. followers' heading rates (and the frozen old leader)
     for i in range(n):
         if i == leader:
             continue
@@ -240,12 +271,12 @@ def _closed_loop(state, noise, p, leader, xs, ys, fm, lx, ly, lf, u, sig, out):
             continue
         xi1 = xs[i] - xs[leader]
         yi1 = ys[i] - ys[leader]
-        ui_cmd = saturated_follower_heading_rate(xi1, yi1, vi, state[i, S_PSI], v1, psi1, u1, rc,
-                                                 p[P_RATE_MARGIN], p[P_FORMATION_GAIN], w_max)
-        _, u[i] = constrain_inputs(vi, ui_cmd, vi, vi, w_max)
-        _, chi_i = follower_relative_motion(vi, state[i, S_PSI], v1, psi1)
+        ui_cmd = saturated_follower_heading_rate(xi1, yi1, va[i], state[i, S_PSI], v1, psi1, u1,
+                                                 rc, p[P_RATE_MARGIN], p[P_FORMATION_GAIN], w_max)
+        _, u[i] = constrain_inputs(va[i], ui_cmd, va[i], va[i], w_max)
+        _, chi_i = follower_relative_motion(va[i], state[i, S_PSI], v1, psi1)
         sig[i, R_ROLE] = ROLE_FOLLOWER
-        sig[i, R_AIRSPEED] = vi
+        sig[i, R_AIRSPEED] = va[i]
         sig[i, R_RELATIVE_COURSE] = chi_i
         sig[i, R_LEADER_DISTANCE] = math.hypot(xi1, yi1)
         sig[i, R_LYAPUNOV] = formation_lyapunov(xi1, yi1, chi_i, rc)
@@ -255,7 +286,7 @@ def _closed_loop(state, noise, p, leader, xs, ys, fm, lx, ly, lf, u, sig, out):
             out[i, c] = 0.0
         if _is_lost(leader, i):
             continue
-        v = v1 if i == leader else vi
+        v = v1 if i == leader else va[i]
         out[i, S_X], out[i, S_Y], out[i, S_PSI] = unicycle_rates(v, state[i, S_PSI], u[i], 0.0, 0.0)
     out[0, S_SOURCE_X] = p[P_SOURCE_VX]
     out[0, S_SOURCE_Y] = p[P_SOURCE_VY]
@@ -307,6 +338,9 @@ def _update_metrics(sig, p, t, half, late, m):
                 e = sig[i, R_LEADER_DISTANCE] - p[P_FORMATION_RADIUS]
                 m[i, M_RADIUS_SQ] += e * e
                 m[i, M_RADIUS_MAX] = max(m[i, M_RADIUS_MAX], abs(e))
+                e = sig[i, R_SEPARATION_ERROR]
+                if e == e:
+                    m[i, M_SEPARATION_MAX] = max(m[i, M_SEPARATION_MAX], abs(e))
     if sig[0, R_GRADIENT_STATUS] != GRADIENT_OK:
         m[0, M_ILL_CONDITIONED] += 1.0
     f1 = sig[0, R_LEADER_FIELD]
@@ -351,7 +385,7 @@ def _hand_over(state, noise, p, leader):
 
 
 @nb.njit(cache=True)
-def _simulate_run(state, p, seed, dt, n_steps, record_every, rec, m, fail):
+def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail):
     """Integrate one run in place; returns its exit status. ``fail`` = (time, UAV, component)."""
     n = state.shape[0]
     np.random.seed(seed)
@@ -367,6 +401,7 @@ def _simulate_run(state, p, seed, dt, n_steps, record_every, rec, m, fail):
     ly = np.empty(n)
     lf = np.empty(n)
     u = np.empty(n)
+    va = np.empty(n)
     noise = np.zeros(n)
     sig = np.empty((n, R_COUNT))
     sig_scratch = np.empty((n, R_COUNT))
@@ -386,7 +421,7 @@ def _simulate_run(state, p, seed, dt, n_steps, record_every, rec, m, fail):
             leader = now
             if int(p[P_VELOCITY_MODE]) == VELOCITY_OBSERVER:
                 _hand_over(state, noise, p, leader)
-        _closed_loop(state, noise, p, leader, xs, ys, fm, lx, ly, lf, u, sig, k1)
+        _closed_loop(state, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, sig, k1)
         if step < n_steps:
             _update_metrics(sig, p, t, step >= half_start, step >= late_start, m)
         if (record_every > 0 and step % record_every == 0) or (record_every <= 0
@@ -397,11 +432,11 @@ def _simulate_run(state, p, seed, dt, n_steps, record_every, rec, m, fail):
         if step == n_steps:
             break
         rk4_stage(state, k1, 0.5 * dt, tmp)
-        _closed_loop(tmp, noise, p, leader, xs, ys, fm, lx, ly, lf, u, sig_scratch, k2)
+        _closed_loop(tmp, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, sig_scratch, k2)
         rk4_stage(state, k2, 0.5 * dt, tmp)
-        _closed_loop(tmp, noise, p, leader, xs, ys, fm, lx, ly, lf, u, sig_scratch, k3)
+        _closed_loop(tmp, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, sig_scratch, k3)
         rk4_stage(state, k3, dt, tmp)
-        _closed_loop(tmp, noise, p, leader, xs, ys, fm, lx, ly, lf, u, sig_scratch, k4)
+        _closed_loop(tmp, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, sig_scratch, k4)
         rk4_update(state, k1, k2, k3, k4, dt)
         if not all_finite(state):
             return _report_nonfinite(state, t + dt, fail)
@@ -422,16 +457,17 @@ def _report_nonfinite(state, t, fail):
 
 
 @nb.njit(cache=True, parallel=True)
-def simulate_seeking_batch(state, params, seeds, dt, n_steps, record_every, rec, metrics, status,
-                           fail):
+def simulate_seeking_batch(state, params, table, seeds, dt, n_steps, record_every, rec, metrics,
+                           status, fail):
     """Integrate B independent runs in parallel, in place.
 
     state (B, N, S_COUNT) initial -> final (the failing state for a stopped run); params
-    (B, P_COUNT); seeds (B,) int64; rec (T, B, N, R_COUNT), NaN-initialised by the caller;
+    (B, P_COUNT); table: the followers' temporal-phase table (``spacing_table``), shared by the
+    runs; seeds (B,) int64; rec (T, B, N, R_COUNT), NaN-initialised by the caller;
     metrics (B, N, M_COUNT) zeroed; status (B,) int64; fail (B, 3): time [s], UAV, component.
     """
     for b in nb.prange(state.shape[0]):
-        status[b] = _simulate_run(state[b], params[b], seeds[b], dt, n_steps, record_every,
+        status[b] = _simulate_run(state[b], params[b], table, seeds[b], dt, n_steps, record_every,
                                   rec[:, b], metrics[b], fail[b])
 
 
@@ -481,7 +517,18 @@ class SeekingConfig(TimeGrid, SeekingParams):
         t_loss = self.leader_loss_time
         p[P_LEADER_LOSS_TIME] = -1.0 if t_loss is None else t_loss
         p[P_SUCCESSOR] = SUCCESSOR
+        p[P_SPACING_MARGIN] = self.formation_spacing_margin
         return p
+
+
+def spacing_table(config):
+    """Temporal-phase table of a follower's orbit around the leader (ours):
+    ``temporal_phase_table(r_c, v_i, v_1, 0)``, the leader's velocity as chapter 5's moving
+    target in the leader's frame (``control.formation.formation_temporal_phase``). Built for
+    every run (3 ms); read only when ``formation_spacing_margin > 0``. Per-run parameter rows
+    must keep the config's v_1, v_i and r_c for it to apply."""
+    return temporal_phase_table(config.formation_radius, config.follower_airspeed,
+                                config.leader_airspeed, 0.0)
 
 
 def run_seeds(seed, n_runs):
@@ -550,7 +597,9 @@ def simulate_seeking(config, initial_positions, initial_headings, seed=0, record
     ``level_error`` f_1 - f_d (true f_1) [fu], ``leader_source_distance`` [m],
     ``desired_relative_course`` chi_1^d [rad]; followers (T, B, N-1): ``leader_follower_distance``
     [m], ``formation_lyapunov`` V of (6.46) [m^2] (NaN while the UAV is not a follower).
-    Per UAV (T, B, N): ``airspeed`` [m/s] (0 while frozen), ``role`` (ROLE_*). Leader ones refer
+    Per UAV (T, B, N): ``airspeed`` [m/s] (0 while frozen), ``role`` (ROLE_*),
+    ``separation_error`` Delta tau_i [rad] (followers spaced by ``formation_spacing_margin``
+    after the first; NaN otherwise). Leader ones refer
     to the *acting* leader (UAV 0, or the successor after a leader loss): ``leader_index``,
     ``leader_position`` [m], ``leader_heading`` [rad], ``leader_field_value`` f_1 [fu],
     ``leader_relative_speed`` v_1r [m/s]; ``level_error`` and ``leader_source_distance`` too.
@@ -559,7 +608,8 @@ def simulate_seeking(config, initial_positions, initial_headings, seed=0, record
     ``level_error_rms`` (B,) [fu], ``gradient_error_mean`` / ``gradient_error_max`` (B,) [fu/m],
     ``leader_source_distance_mean_m`` (B,), ``velocity_estimate_error_mean`` (B,) [m/s] (second
     half); ``formation_radius_error_m`` (B, N-1) RMS of d_i1 - r_c and
-    ``formation_radius_error_max_m`` (B, N-1) (late); ``heading_rate_saturated_fraction``
+    ``formation_radius_error_max_m`` (B, N-1) (late); ``separation_error_max_late`` (B, N-1) [rad]
+    max |Delta tau_i| over the last 20 % (0 for a follower that is not spaced); ``heading_rate_saturated_fraction``
     (B, N); ``gradient_ill_conditioned_fraction`` (B,). Pointwise bounds over the second half
     (every step): ``level_error_inside_region_fraction`` (B,) (|f_1 - f_d| <= the region after
     (6.35), ``guidance.level.level_error_bound`` at each step), ``velocity_error_inside_pointwise_
@@ -593,8 +643,8 @@ def simulate_seeking(config, initial_positions, initial_headings, seed=0, record
     metrics = np.zeros((b, n, M_COUNT))
     status = np.zeros(b, dtype=np.int64)
     fail = np.full((b, 3), np.nan)
-    simulate_seeking_batch(state, params, seeds, config.dt, n_steps, int(record_every), rec,
-                           metrics, status, fail)
+    simulate_seeking_batch(state, params, spacing_table(config), seeds, config.dt, n_steps,
+                           int(record_every), rec, metrics, status, fail)
     return _assemble(config, rec, rec_steps, metrics, status, fail, state, params)
 
 
@@ -638,6 +688,8 @@ def _assemble(config, rec, rec_steps, metrics, status, fail, final_state, params
                                "V of eq. (6.46) (NaN: not a follower)"),
         "airspeed": ("m/s", rec[..., R_AIRSPEED], "airspeed (v_1 leading, v_i following, 0 frozen)"),
         "role": ("-", rec[..., R_ROLE], "0 leader, 1 follower, 2 lost (frozen)"),
+        "separation_error": ("rad", rec[..., R_SEPARATION_ERROR],
+                             "Delta tau_i (5.6) to the follower ahead (spacing on; else NaN)"),
         "leader_index": ("-", rec[:, :, lead, R_LEADER_INDEX], "index of the acting leader"),
         "leader_position": ("m", vec(R_LEADER_X, R_LEADER_Y, lead), "acting leader's position"),
         "leader_heading": ("rad", rec[:, :, lead, R_LEADER_PSI], "acting leader's heading"),
@@ -658,6 +710,7 @@ def _assemble(config, rec, rec_steps, metrics, status, fail, final_state, params
             "velocity_estimate_error_mean": m[:, 0, M_VELOCITY_ERROR] / half,
             "formation_radius_error_m": np.sqrt(m[:, 1:, M_RADIUS_SQ] / late),
             "formation_radius_error_max_m": np.where(late > 0, m[:, 1:, M_RADIUS_MAX], np.nan),
+            "separation_error_max_late": np.where(late > 0, m[:, 1:, M_SEPARATION_MAX], np.nan),
             "heading_rate_saturated_fraction": m[:, :, M_SATURATED_STEPS] / m[:, :, M_STEPS],
             "gradient_ill_conditioned_fraction": m[:, 0, M_ILL_CONDITIONED] / m[:, 0, M_STEPS],
             "level_error_inside_region_fraction": m[:, 0, M_LEVEL_INSIDE] / half,
