@@ -22,9 +22,8 @@ def test_fault_scenarios_are_shipped():
             "faults.ch5_uav_loss"} <= set(FAULTS)
 
 
-#: Claims measured not to hold, each with its analysis in the claim's note (docs/reliability.md):
-#: after the ch6 leader loss three followers estimate the gradient less well than four.
-NOT_REPRODUCED = {("faults.ch6_leader_loss", "level_error_recovery_ratio")}
+#: Claims measured not to hold, each with its analysis in the claim's note (docs/reliability.md).
+NOT_REPRODUCED = set()
 
 
 @pytest.mark.parametrize("sid", FAULTS)

@@ -1,7 +1,7 @@
 """Leader loss in the chapter-6 closed loop (simulation.seeking, faults.ch6_leader_loss): the run
 is bit-identical to the fault-free one before the loss; afterwards UAV 0 is frozen, UAV 1 leads
-at v_1 with the same laws, the others re-form around it; the scenario's claims evaluate as
-measured (one of them, the level-error recovery, is not reproduced); batch = loop."""
+at v_1 with the same laws, the others re-form around it; the scenario's claims hold (the level-error recovery only with the
+followers spaced); batch = loop."""
 
 import math
 
@@ -93,12 +93,10 @@ def test_batch_equals_loop_with_the_fault():
             assert np.array_equal(value[b], one.metrics[name][0], equal_nan=True), name
 
 
-def test_scenario_claims_evaluate_as_measured(scenario_run):
-    # GIVEN faults.ch6_leader_loss (ch6.s2, loss at 1000 s of 3000 s) THEN: the old leader is
-    # frozen, UAV 2 flies v_1 = 8 m/s, the followers re-form at r_c around it (mean |d - r_c|
-    # over the last 20 % ~1.3 m, 1.3 % of r_c), the level error is back in the (6.35) region,
-    # but its RMS over the last 20 % (12.0 fu) does NOT return under the pre-fault 5.5 fu
-    # (analysis in the claim's note; the fault-free run's own ratio is 1.24).
+def test_scenario_recovers_after_the_loss(scenario_run):
+    # GIVEN faults.ch6_leader_loss (spaced followers, loss at 2000 s of 4000 s) THEN: the old
+    # leader is frozen, UAV 2 flies v_1 = 8 m/s and leads to the end, the three others are
+    # followers again, every claim holds, among them the level-error recovery ratio < 1.
     srun = scenario_run("faults.ch6_leader_loss")
     m = srun.metrics
     assert m["status"] == "completed"
@@ -107,18 +105,29 @@ def test_scenario_claims_evaluate_as_measured(scenario_run):
     assert m["final_leader_index"] == 1
     assert [u["role"] for u in m["uavs"]] == ["lost", "leader", "follower", "follower", "follower"]
     assert m["formation_radius_error_m"][0] is None
-    assert m["level_error_rms_pre_fault"] == pytest.approx(5.50, abs=0.05)
-    assert m["level_error_rms_late"] == pytest.approx(12.04, abs=0.05)
     verdicts = {c.check: c for c in evaluate(srun.scenario, m)}
-    failed = [c for c in verdicts.values() if not c.holds]
-    assert [c.check for c in failed] == ["level_error_recovery_ratio < 1.0"]
-    assert failed[0].measured == pytest.approx(2.19, abs=0.02) and "fault-free" in failed[0].note
-    assert len(verdicts) >= 5
+    assert "level_error_recovery_ratio < 1.0" in verdicts
+    assert all(c.holds for c in verdicts.values()), [c.check for c in verdicts.values()
+                                                     if not c.holds]
+    # the ratio is the quotient of the two RMS values, each computed by the kernel
+    assert m["level_error_recovery_ratio"] == pytest.approx(
+        m["level_error_rms_late"] / m["level_error_rms_pre_fault"], rel=1e-12)
+
+
+def test_without_spacing_the_recovery_fails(scenario_run):
+    # GIVEN the same file with the followers not spaced (the thesis's formation) THEN the three
+    # followers bunch and the new leader does NOT return under its pre-fault level error: the
+    # spacing is what makes the re-formation work (the claim's note).
+    from standoff.scenarios.runner import run
+
+    m = run(load_scenario("faults.ch6_leader_loss", ["formation_spacing_margin=0.0"]),
+            record=False).metrics
+    assert m["level_error_recovery_ratio"] > 1.0
 
 
 def test_scenario_validation_one_line_each():
     with pytest.raises(Exception, match="not < duration"):
-        load_scenario("faults.ch6_leader_loss", ["faults.leader_loss.time=3000.0"])
+        load_scenario("faults.ch6_leader_loss", ["faults.leader_loss.time=4000.0"])
     with pytest.raises(Exception, match="at least 4 uavs"):
         load_scenario("faults.ch6_leader_loss", [
             "uavs=[{position = [0.0, 0.0], heading = 0.0}, {position = [100.0, 0.0], heading = 0.0},"

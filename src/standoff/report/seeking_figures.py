@@ -33,13 +33,29 @@ def _leader_distance(ax, sc, res, run):
 
 @plot_kind("seeking_level")
 def _level(ax, sc, res, run):
-    """Field value f_1 at the leader (Figs. 6.5, 6.10, 6.15) with f_d."""
-    ax.plot(res.t, res["field_value"][:, run, 0], label="f_1 at the leader")
+    """Field value f_1 at the acting leader (Figs. 6.5, 6.10, 6.15) with f_d; after a leader loss
+    the successor's (the curve steps at the hand-over)."""
+    ax.plot(res.t, res["leader_field_value"][:, run, 0], label="f_1 at the acting leader")
     if sc.measurement_noise_std > 0:
-        ax.plot(res.t, res["field_measured"][:, run, 0], lw=0.5, alpha=0.5, label="measured f_1")
+        lead = res["leader_index"][:, run, 0].astype(int)
+        measured = res["field_measured"][np.arange(res.t.shape[0]), run, lead]
+        ax.plot(res.t, measured, lw=0.5, alpha=0.5, label="measured f_1")
     ax.axhline(sc.desired_level, color="k", ls="--", lw=0.8, label=f"f_d = {sc.desired_level:g}")
     _time(ax)
     ax.set_ylabel("scalar field f_1 [field units]")
+    ax.legend()
+
+
+@plot_kind("seeking_separation")
+def _separation(ax, sc, res, run):
+    """Temporal separation error Delta tau_i (5.6) of the spaced followers (ours), target 0."""
+    e = res["separation_error"][:, run]
+    for i in range(e.shape[1]):
+        if np.isfinite(e[:, i]).any():
+            ax.plot(res.t, e[:, i], label=f"UAV {i + 1}")
+    ax.axhline(0.0, color="k", ls="--", lw=0.8, label="Delta tau = 0")
+    _time(ax)
+    ax.set_ylabel("temporal separation error Δτ_i [rad]")
     ax.legend()
 
 
