@@ -7,6 +7,7 @@ writes a PNG atomically. Our own figures carry ids that are not thesis numbers a
 
 import io
 import math
+import textwrap
 
 import matplotlib
 
@@ -163,6 +164,10 @@ def _airspeed(ax, sc, res, run):
     _each_uav(ax, res.t, res["airspeed"], "airspeed v [m/s]", run)
 
 
+#: Characters per line of a figure title (wrapped, never cut off at the figure's edge).
+TITLE_WIDTH = 80
+
+
 def title(figure):
     """"Fig. 3.5 Distance ..." for a thesis figure, "standoff figure: ..." for ours."""
     if figure.id[:1].isdigit():
@@ -178,7 +183,7 @@ def render(figure, scenario, result, path, run=0):
         fig, ax = plt.subplots()
         try:
             PLOTS[figure.plot](ax, scenario, result, run)
-            ax.set_title(title(figure))
+            ax.set_title("\n".join(textwrap.wrap(title(figure), TITLE_WIDTH)))
             fig.tight_layout()
             buf = io.BytesIO()
             fig.savefig(buf, format="png")
