@@ -16,7 +16,7 @@ from standoff.simulation import tracking as tk
 from standoff.verify import campaigns as vc
 
 SMALL = {"thm3.1": 6, "lem3.4": 6, "lem3.3": 6, "obs3.3": 4, "ch4.safe": 4, "ch4.exit": 4,
-         "ch4.optimal": 4, "thm5.1": 2, "region3.7": 8}
+         "ch4.optimal": 4, "thm5.1": 2, "region3.7": 8, "faults.leader_loss": 2}
 
 
 def _replay_sets(cmd):

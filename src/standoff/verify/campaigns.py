@@ -575,6 +575,24 @@ CH6_OFFSETS = ((100.0, 100.0), (100.0, 0.0), (150.0, -100.0), (200.0, -100.0))
 CH6_LEVEL_FRACTION = 0.95   # held (i): |f_1 - f_d| inside the region for >= 95 % of the 2nd half
 
 
+def _simulate_seeking_cases(scenario, cases, positions, columns=None):
+    """One batched seeking-kernel call over a campaign's cases (headings ``cases["psi"]``): the
+    scenario's parameter row per case with ``columns`` {P_* index: (B,) values} and then the cases'
+    ``_param_overrides`` written in, and the seed of the scenario's own run for every case, so the
+    replay command reproduces a case exactly. Returns the ``SimulationResult`` (final state only)."""
+    from ..simulation import seeking as sk
+
+    base = _load(scenario, [])
+    cfg = base.to_config()
+    psi = np.asarray(cases["psi"], float)
+    b = psi.shape[0]
+    params = np.tile(cfg.parameter_row(), (b, 1))
+    for col, value in list((columns or {}).items()) + list(cases.get("_param_overrides", {}).items()):
+        params[:, int(col)] = value
+    seeds = np.full(b, sk.run_seeds(base.seed, 1)[0], dtype=np.int64)
+    return sk.simulate_seeking(cfg, positions, psi, record_every=0, params=params, seeds=seeds)
+
+
 def _ch6_draw(rng, n):
     from ..simulation.seeking import SeekingConfig
 
@@ -603,18 +621,9 @@ def _ch6_sets(case):
 def _ch6_evaluate(cases):
     from ..simulation import seeking as sk
 
-    base = _load(CH6_SCENARIO, [])
-    cfg = base.to_config()
-    b = cases["vsx"].shape[0]
-    params = np.tile(cfg.parameter_row(), (b, 1))
-    params[:, sk.P_SOURCE_VX] = cases["vsx"]
-    params[:, sk.P_SOURCE_VY] = cases["vsy"]
-    for col, value in cases.get("_param_overrides", {}).items():
-        params[:, int(col)] = value
     pos = np.stack([np.asarray(cases["x"], float), np.asarray(cases["y"], float)], axis=-1)
-    seeds = np.full(b, sk.run_seeds(base.seed, 1)[0], dtype=np.int64)
-    res = sk.simulate_seeking(cfg, pos, np.asarray(cases["psi"], float), record_every=0,
-                              params=params, seeds=seeds)
+    res = _simulate_seeking_cases(CH6_SCENARIO, cases, pos, {sk.P_SOURCE_VX: cases["vsx"],
+                                                             sk.P_SOURCE_VY: cases["vsy"]})
     m = res.metrics
     level = m["level_error_inside_region_fraction"]
     bound = m["velocity_error_bound"]
@@ -668,5 +677,50 @@ CH6 = Campaign(
                     f" - {CH6_LEVEL_FRACTION}, 1 - max ||Delta v_s|| / bound)",
     draw=_ch6_draw, evaluate=_ch6_evaluate, replay=_ch6_replay, default_runs=24)
 
+# --- faults.leader_loss: the ch6 leader-loss recovery over random headings (ours) ----------------
+LOSS_SCENARIO = "faults.ch6_leader_loss"   # spaced followers, k_1 = 0.5, loss at 2000 s of 4000 s
+
+
+def _loss_draw(rng, n):
+    n_uavs = len(_load(LOSS_SCENARIO, []).uavs)
+    return {"psi": rng.uniform(-math.pi, math.pi, (n, n_uavs))}
+
+
+def _loss_sets(case):
+    return [f"uavs[{i}].heading={fmt(p)}" for i, p in enumerate(case["psi"])]
+
+
+def _loss_evaluate(cases):
+    res = _simulate_seeking_cases(LOSS_SCENARIO, cases, _load(LOSS_SCENARIO, []).initial_positions())
+    m = res.metrics
+    ratio = m["level_error_rms_late"] / m["level_error_rms_pre_fault"]
+    return {"margin": np.where(res.status == 0, 1.0 - ratio, np.nan),
+            "recovery_ratio": ratio,
+            "level_error_rms_pre_fault_fu": m["level_error_rms_pre_fault"],
+            "level_error_rms_late_fu": m["level_error_rms_late"],
+            "separation_error_max_late_rad": np.nanmax(m["separation_error_max_late"], axis=1),
+            "gradient_error_mean": m["gradient_error_mean"]}
+
+
+def _loss_replay(case):
+    return _command(LOSS_SCENARIO, _loss_sets(case))
+
+
+LEADER_LOSS = Campaign(
+    id="faults.leader_loss",
+    statement="(ours, reliability) after the ch6 leader is lost, the new leader's level error "
+              "returns under its pre-fault value: RMS of f_1 - f_d over the last 20 % below its "
+              "RMS over [t_loss / 2, t_loss), with the followers spaced in temporal phase "
+              "(formation_spacing_margin) and k_1 = 0.5 /m (docs/ch6.md, 'Leader loss'). Not a "
+              "theorem: both windows sit at the noise floor of a level error that keeps falling "
+              "as v_s_hat converges, so the claim is statistical and a failing case is a finding",
+    proven=False,
+    distribution="faults.ch6_leader_loss (ch6.s2's five start positions, Delta v = 4 m/s, k_1 = 0.5, "
+                 "4000 s at dt = 0.01 s, leader lost at 2000 s) with every initial heading "
+                 "U[-pi, pi) independently",
+    held_definition="late / pre-fault level-error RMS < 1 (kernel metrics over every step); "
+                    "margin = 1 - ratio",
+    draw=_loss_draw, evaluate=_loss_evaluate, replay=_loss_replay, default_runs=48)
+
 CAMPAIGNS = {c.id: c for c in (THM31, LEM34, LEM33, OBS33, CH4_SAFE, CH4_EXIT, CH4_OPT, THM51,
-                               CH6, REGION37)}
+                               CH6, REGION37, LEADER_LOSS)}
