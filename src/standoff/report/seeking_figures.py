@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from .figures import _circle, plot_kind
+from .figures import _circle, _uav_label, plot_kind
 
 
 def _time(ax):
@@ -52,7 +52,7 @@ def _separation(ax, sc, res, run):
     e = res["separation_error"][:, run]
     for i in range(e.shape[1]):
         if np.isfinite(e[:, i]).any():
-            ax.plot(res.t, e[:, i], label=f"UAV {i + 1}")
+            ax.plot(res.t, e[:, i], label=_uav_label(i, e.shape[1]))
     ax.axhline(0.0, color="k", ls="--", lw=0.8, label="Delta tau = 0")
     _time(ax)
     ax.set_ylabel("temporal separation error Δτ_i [rad]")

@@ -63,8 +63,8 @@ from ..control.formation import (follower_relative_motion, formation_lyapunov,
                                  formation_spacing_airspeed)
 from ..estimators.gradient import GRADIENT_OK, least_squares_gradient
 from ..estimators.source_velocity import observer_rates, velocity_error_bound
-from ..guidance.temporal_phase import temporal_phase_table
 from ..guidance.level import desired_relative_course, leader_relative_motion, level_error_bound
+from ..guidance.temporal_phase import temporal_phase_table
 from ..models.fields import (FIELD_N_PARAMS, field_gradient, field_kind_id, field_value,
                              gaussian_field_params, quadratic_field_params, tanh_field_params)
 from ..models.kinematics import constrain_inputs, unicycle_rates
@@ -240,10 +240,7 @@ def _closed_loop(state, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, 
     # 5a. follower airspeeds: v_i, or with spacing (ours) (5.9) on the follower ahead in index
     # order, tau_d = 2 pi / (number of followers); the first follower flies v_i, like (5.8)
     dv = p[P_SPACING_MARGIN]
-    n_fol = 0
-    for i in range(n):
-        if i != leader and not _is_lost(leader, i):
-            n_fol += 1
+    n_fol = n - 1 if leader == 0 else n - 2       # all but the leader and the lost UAV 0
     ahead = -1
     for i in range(n):
         va[i] = vi
@@ -524,8 +521,8 @@ class SeekingConfig(TimeGrid, SeekingParams):
 def spacing_table(config):
     """Temporal-phase table of a follower's orbit around the leader (ours):
     ``temporal_phase_table(r_c, v_i, v_1, 0)``, the leader's velocity as chapter 5's moving
-    target in the leader's frame (``control.formation.formation_temporal_phase``). Built for
-    every run (3 ms); read only when ``formation_spacing_margin > 0``. Per-run parameter rows
+    target in the leader's frame (``control.formation.formation_temporal_phase``). Built once
+    per ``simulate_seeking`` call (3 ms) and shared by its runs; read only when ``formation_spacing_margin > 0``. Per-run parameter rows
     must keep the config's v_1, v_i and r_c for it to apply."""
     return temporal_phase_table(config.formation_radius, config.follower_airspeed,
                                 config.leader_airspeed, 0.0)
