@@ -159,17 +159,16 @@ class HeadingLawType(types.Type):
         super().__init__(name=f"HeadingLaw({key})")
 
 
-@typeof_impl.register(HeadingLaw)
-def _typeof_law(law, context):
-    return HeadingLawType(law.key)
+def register_compile_time_value(value_class, type_class, type_of):
+    """Make every ``value_class`` instance a compile-time value in compiled code: its Numba type
+    is ``type_of(value)`` (a ``type_class``), which carries all of it (no run-time data), so a
+    function compiles once per distinct type."""
+    typeof_impl.register(value_class)(lambda value, context: type_of(value))
+    register_model(type_class)(models.OpaqueModel)
+    unbox(type_class)(lambda typ, obj, c: NativeValue(c.context.get_dummy_value()))
 
 
-register_model(HeadingLawType)(models.OpaqueModel)
-
-
-@unbox(HeadingLawType)
-def _unbox_law(typ, obj, c):
-    return NativeValue(c.context.get_dummy_value())   # no run-time data: the type is the law
+register_compile_time_value(HeadingLaw, HeadingLawType, lambda law: HeadingLawType(law.key))
 
 
 def call_command(law, obs, prm):

@@ -4,7 +4,7 @@ One kernel serves the three chapters: N UAVs track one target moving with the mo
 velocity T (target velocity minus wind, §2.2) in relative coordinates, each with
 
 - a heading-rate law: any registered ``HeadingLaw`` (``control.registry``: the thesis's (3.8),
-  (4.4), (4.14), the baselines, a user's), called through a first-class function pointer on an
+  (4.4), (4.14), the baselines, a user's), inlined at compile time and called on an
   ``Observation``; for ``direction = "cw"`` the observation is mirrored (y -> -y) and the command
   negated, so every law is written for the counter-clockwise orbit;
 - an airspeed law: constant v0, or the temporal-separation laws (5.8)-(5.9) (``AIRSPEED_TEMPORAL``),
@@ -21,6 +21,9 @@ velocity T (target velocity minus wind, §2.2) in relative coordinates, each wit
   simulation/wind.py) and a manoeuvring target ([target], simulation/target.py): their changes
   dW and dV, sampled per step, change the true T to T + dV - dW, held over the RK4 step like
   dT; the laws still assume the nominal T.
+
+Optional parts that no run of a batch uses are not compiled in (``batch_features``,
+simulation/features.py).
 
 Fixed-step RK4; the laws are evaluated at every RK4 stage (the continuous-time closed loop of
 the thesis's analysis) or, with ``hold_steps`` > 0, sampled every ``hold_steps`` steps and held
@@ -52,6 +55,7 @@ from ..models.kinematics import (constrain_inputs, heading_rate_lag, relative_ve
                                  relative_velocity_and_gain)
 from ..models.sensors import sample_and_hold, sensor_capacity
 from ..numerics import wrap_to_pi
+from .features import Features, on
 from .result import Signal, SimulationResult, failure_records, late_start
 from .rk4 import all_finite, report_nonfinite, rk4_stage, rk4_update, run_seeds  # noqa: F401
 from ..models.target_motion import evasive_step
@@ -177,24 +181,24 @@ HALF_TAN_FLOOR = math.tan(0.5 * CHI_E_FLOOR)   # |tan(chi_e / 2)| at |chi_e| = C
 
 
 @nb.njit(cache=True, _nrt=False)
-def _uav_active(p, i, t):
+def _uav_active(F, p, i, t):
     """False once UAV i is lost (fault injection); a lost UAV keeps its last state."""
-    return not (p[P_LOSS_UAV] == i and t >= p[P_LOSS_TIME])
+    return not (on(F, "loss") and p[P_LOSS_UAV] == i and t >= p[P_LOSS_TIME])
 
 
 @nb.njit(cache=True, _nrt=False)
-def _ahead(p, i, t):
+def _ahead(F, p, i, t):
     """Index of the nearest active UAV ahead of i in the leader-follower chain; -1 for a leader."""
     j = i - 1
-    while j >= 0 and not _uav_active(p, j, t):
+    while j >= 0 and not _uav_active(F, p, j, t):
         j -= 1
     return j
 
 
 @nb.njit(cache=True, _nrt=False)
-def _assumed_velocity(p, state, i):
+def _assumed_velocity(F, p, state, i):
     """(T_x, T_y) UAV i's laws use: the observer's bounded estimate (3.26) or the assumed T."""
-    if p[P_OBSERVER] > 0.5:
+    if on(F, "observer") and p[P_OBSERVER] > 0.5:
         return (bounded_estimate(state[i, S_PHIX], p[P_TSTAR]),
                 bounded_estimate(state[i, S_PHIY], p[P_TSTAR]))
     return p[P_TX_ASSUMED], p[P_TY_ASSUMED]
@@ -211,7 +215,7 @@ def _heading_directions(state, cs):
 
 
 @nb.njit(cache=True, _nrt=False)
-def _commands(state, meas, cs, p, table, t, law, lp, v_out, u_out):
+def _commands(F, state, meas, cs, p, table, t, law, lp, v_out, u_out):
     """Evaluate the laws for every UAV: airspeed (5.8)-(5.9) then the heading law.
 
     ``meas`` (N, 2) holds the measured relative positions the laws see, ``cs`` (N, 2)
@@ -226,8 +230,8 @@ def _commands(state, meas, cs, p, table, t, law, lp, v_out, u_out):
     d = p[P_DIRECTION]
     for i in range(n):
         v_out[i] = v0
-        if p[P_AIRSPEED_LAW] == AIRSPEED_TEMPORAL:
-            j = _ahead(p, i, t)
+        if on(F, "temporal") and p[P_AIRSPEED_LAW] == AIRSPEED_TEMPORAL:
+            j = _ahead(F, p, i, t)
             if j >= 0:
                 tau_j = temporal_phase(math.atan2(d * meas[j, 1], meas[j, 0]), table)
                 tau_i = temporal_phase(math.atan2(d * meas[i, 1], meas[i, 0]), table)
@@ -236,7 +240,7 @@ def _commands(state, meas, cs, p, table, t, law, lp, v_out, u_out):
                                              math.hypot(meas[j, 0], meas[j, 1]),
                                              math.hypot(meas[i, 0], meas[i, 1]), rd)
     for i in range(n):
-        tx, ty = _assumed_velocity(p, state, i)
+        tx, ty = _assumed_velocity(F, p, state, i)
         obs = Observation(meas[i, 0], d * meas[i, 1], d * state[i, S_PSI], cs[i, 0], d * cs[i, 1],
                           v_out[i], tx, d * ty, t, rd, p[P_MAX_HEADING_RATE], p[P_THREAT_RADIUS])
         u_out[i] = d * call_command(law, obs, lp)
@@ -252,14 +256,14 @@ def _bank_angle(s, u, v, p):
 
 
 @nb.njit(cache=True, _nrt=False)
-def _applied_airspeed(s, v, p):
+def _applied_airspeed(F, s, v, p):
     """Airspeed [m/s] the UAV flies: the airspeed state with an [actuator] airspeed response,
     else the constrained command ``v`` itself."""
-    return s[S_AIRSPEED] if p[P_AIRSPEED_TIME_CONSTANT] > 0.0 else v
+    return s[S_AIRSPEED] if on(F, "airspeed_lag") and p[P_AIRSPEED_TIME_CONSTANT] > 0.0 else v
 
 
 @nb.njit(cache=True, _nrt=False)
-def _rates(state, meas, cs, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, wind_x, wind_y, out):
+def _rates(F, state, meas, cs, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, wind_x, wind_y, out):
     """d state / dt of every UAV: (2.5), the lag of §3.4.2, the observer (3.27)-(3.28).
 
     (ttrue_x, ttrue_y) is the true T, (wind_x, wind_y) the wind of this step [m/s]: the target's
@@ -269,33 +273,34 @@ def _rates(state, meas, cs, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, wind_x, wind_y
     for i in range(state.shape[0]):
         for c in range(S_COUNT):
             out[i, c] = 0.0
-        if not _uav_active(p, i, t):
+        if not _uav_active(F, p, i, t):
             continue
         v_c, u = constrain_inputs(v_cmd[i], u_cmd[i], p[P_MIN_AIRSPEED], p[P_MAX_AIRSPEED],
                                   p[P_MAX_HEADING_RATE])
-        v = _applied_airspeed(state[i], v_c, p)
-        if p[P_AIRSPEED_TIME_CONSTANT] > 0.0:          # v' = (v_c - v) / tau_v, no rate limit
+        v = _applied_airspeed(F, state[i], v_c, p)
+        if on(F, "airspeed_lag") and p[P_AIRSPEED_TIME_CONSTANT] > 0.0:   # v' = (v_c - v) / tau_v
             out[i, S_AIRSPEED] = first_order_lag_rate(v, v_c, p[P_AIRSPEED_TIME_CONSTANT], math.inf)
         psi = state[i, S_PSI]
         out[i, S_X], out[i, S_Y] = relative_velocity(v, cs[i, 0], cs[i, 1], ttrue_x, ttrue_y)
-        if p[P_ACTUATOR] > 0.0:
+        if on(F, "actuator") and p[P_ACTUATOR] > 0.0:
             phi = _bank_angle(state[i], u, v, p)
             out[i, S_PSI] = coordinated_turn_rate(phi, v)
             if p[P_ROLL_TIME_CONSTANT] > 0.0:
                 out[i, S_BANK] = first_order_lag_rate(phi, bank_command(u, v, p[P_MAX_BANK]),
                                                       p[P_ROLL_TIME_CONSTANT], p[P_MAX_ROLL_RATE])
-        elif p[P_LAG] > 0.0:
+        elif on(F, "lag") and p[P_LAG] > 0.0:
             out[i, S_PSI] = state[i, S_PSI_RATE]
             out[i, S_PSI_RATE] = heading_rate_lag(u, state[i, S_PSI_RATE], p[P_LAG])
         else:
             out[i, S_PSI] = u
-        if p[P_OBSERVER] > 0.5:
+        if on(F, "observer") and p[P_OBSERVER] > 0.5:
             dx, dy, dpx, dpy = observer_rates(v, psi, meas[i, 0], meas[i, 1], state[i, S_XHAT],
                                               state[i, S_YHAT], state[i, S_PHIX], state[i, S_PHIY],
                                               p[P_K3], p[P_K4], p[P_GAMMA], p[P_TSTAR])
             out[i, S_XHAT] = dx
             out[i, S_YHAT] = dy
-            if not (p[P_STALE_START] >= 0.0 and p[P_STALE_START] <= t < p[P_STALE_END]):
+            if not (on(F, "stale") and p[P_STALE_START] >= 0.0
+                    and p[P_STALE_START] <= t < p[P_STALE_END]):
                 out[i, S_PHIX] = dpx      # stale-estimate fault: phi_hat, hence T_hat, held
                 out[i, S_PHIY] = dpy
         out[i, S_TGTX] = ttrue_x + wind_x
@@ -303,7 +308,7 @@ def _rates(state, meas, cs, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, wind_x, wind_y
 
 
 @nb.njit(cache=True)
-def _evasive_target_step(state, p, t, vx, vy, dt):
+def _evasive_target_step(F, state, p, t, vx, vy, dt):
     """One exact `evasive_step` of the target away from the nearest flying UAV at t.
 
     Returns (mean v_x, mean v_y) over the step (displacement / dt) and the velocity after it
@@ -312,7 +317,7 @@ def _evasive_target_step(state, p, t, vx, vy, dt):
     x, y = state[0, S_TGTX], state[0, S_TGTY]
     best, ux, uy = math.inf, x, y
     for i in range(state.shape[0]):
-        if _uav_active(p, i, t):
+        if _uav_active(F, p, i, t):
             d = math.hypot(state[i, S_X], state[i, S_Y])
             if d < best:
                 best, ux, uy = d, state[i, S_X] + x, state[i, S_Y] + y
@@ -321,8 +326,8 @@ def _evasive_target_step(state, p, t, vx, vy, dt):
 
 
 @nb.njit(cache=True, _nrt=False)
-def _closed_loop(state, meas, noise, cs, p, table, t, ttrue_x, ttrue_y, wind_x, wind_y, hold, law,
-                 lp, v_cmd, u_cmd, out):
+def _closed_loop(F, state, meas, noise, cs, p, table, t, ttrue_x, ttrue_y, wind_x, wind_y, hold,
+                 law, lp, v_cmd, u_cmd, out):
     """One RK4 stage (2nd-4th): measure (noise held over the step), evaluate the laws unless
     held, rates."""
     _heading_directions(state, cs)
@@ -330,13 +335,13 @@ def _closed_loop(state, meas, noise, cs, p, table, t, ttrue_x, ttrue_y, wind_x, 
         for i in range(state.shape[0]):
             meas[i, 0] = state[i, S_X] + noise[i, 0]
             meas[i, 1] = state[i, S_Y] + noise[i, 1]
-        _commands(state, meas, cs, p, table, t, law, lp, v_cmd, u_cmd)
-    _rates(state, meas, cs, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, wind_x, wind_y, out)
+        _commands(F, state, meas, cs, p, table, t, law, lp, v_cmd, u_cmd)
+    _rates(F, state, meas, cs, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, wind_x, wind_y, out)
 
 
 @nb.njit(cache=True, _nrt=False)
-def _record(state, meas, cs, v_cmd, u_cmd, p, table, t, t_next, ttrue_x, ttrue_y, wind_x, wind_y,
-            full, last, half, out):
+def _record(F, state, meas, cs, v_cmd, u_cmd, p, table, t, t_next, ttrue_x, ttrue_y, wind_x,
+            wind_y, full, last, half, out):
     """Signals of every UAV at time t (``out`` is (N, R_COUNT)).
 
     ``full`` False (metrics only, no history kept) fills just what ``_update_metrics`` and
@@ -357,23 +362,23 @@ def _record(state, meas, cs, v_cmd, u_cmd, p, table, t, t_next, ttrue_x, ttrue_y
         s = state[i]
         v, u = constrain_inputs(v_cmd[i], u_cmd[i], p[P_MIN_AIRSPEED], p[P_MAX_AIRSPEED],
                                 p[P_MAX_HEADING_RATE])
-        v = _applied_airspeed(s, v, p)
-        if p[P_ACTUATOR] > 0.0:
+        v = _applied_airspeed(F, s, v, p)
+        if on(F, "actuator") and p[P_ACTUATOR] > 0.0:
             out[i, R_BANK] = _bank_angle(s, u, v, p)
             u = coordinated_turn_rate(out[i, R_BANK], v)
-        elif p[P_LAG] > 0.0:
+        elif on(F, "lag") and p[P_LAG] > 0.0:
             u = s[S_PSI_RATE]
         out[i, R_HEADING_RATE] = u
         out[i, R_AIRSPEED] = v
         out[i, R_DISTANCE] = math.hypot(s[S_X], s[S_Y])
-        tx, ty = _assumed_velocity(p, state, i)
+        tx, ty = _assumed_velocity(F, p, state, i)
         vx, vy = relative_velocity(v, cs[i, 0], cs[i, 1], ttrue_x, ttrue_y)
-        if full or last or not _uav_active(p, i, t_next):
+        if full or last or not _uav_active(F, p, i, t_next):
             out[i, R_COURSE_ERROR] = course_error_and_rate(s[S_X], s[S_Y], vx, vy, rd)[0]
-        if p[P_DECAY_RATE] > 0.0:
+        if on(F, "decay") and p[P_DECAY_RATE] > 0.0:
             half[i] = course_error_half_tangent(s[S_X], s[S_Y], vx, vy, rd)
-        out[i, R_ACTIVE] = 1.0 if _uav_active(p, i, t) else 0.0
-        if not (full or p[P_SEPARATION] != 0.0):
+        out[i, R_ACTIVE] = 1.0 if _uav_active(F, p, i, t) else 0.0
+        if not (full or (on(F, "separation") and p[P_SEPARATION] != 0.0)):
             continue
         theta = math.atan2(p[P_DIRECTION] * s[S_Y], s[S_X])
         out[i, R_CLOCK_ANGLE] = theta
@@ -400,8 +405,10 @@ def _record(state, meas, cs, v_cmd, u_cmd, p, table, t, t_next, ttrue_x, ttrue_y
     for i in range(n):
         out[i, R_SEPARATION_ERROR] = 0.0
         out[i, R_SPATIAL_ERROR] = 0.0
-        j = _ahead(p, i, t)
-        if j >= 0 and p[P_SEPARATION] != 0.0 and _uav_active(p, i, t):
+        if not on(F, "separation"):
+            continue
+        j = _ahead(F, p, i, t)
+        if j >= 0 and p[P_SEPARATION] != 0.0 and _uav_active(F, p, i, t):
             out[i, R_SEPARATION_ERROR] = separation_error(out[j, R_TEMPORAL_PHASE],
                                                           out[i, R_TEMPORAL_PHASE], p[P_SEPARATION])
             out[i, R_SPATIAL_ERROR] = separation_error(out[j, R_CLOCK_ANGLE],
@@ -409,7 +416,7 @@ def _record(state, meas, cs, v_cmd, u_cmd, p, table, t, t_next, ttrue_x, ttrue_y
 
 
 @nb.njit(cache=True, _nrt=False)
-def _update_metrics(sig, half, p, t, dt, late, last, tan_half0, growth, m):
+def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, m):
     """Fold the signals of one step into the streaming metrics (``m`` is (N, M_COUNT)).
 
     ``growth`` is exp(k2 t) of Lemma 3.3, kept by the caller as a running product;
@@ -436,27 +443,27 @@ def _update_metrics(sig, half, p, t, dt, late, last, tan_half0, growth, m):
             m[i, M_SATURATED_STEPS] += 1.0
         m[i, M_MIN_DISTANCE] = min(m[i, M_MIN_DISTANCE], r)
         m[i, M_MAX_DISTANCE] = max(m[i, M_MAX_DISTANCE], r)
-        if rt > 0.0 and r < rt:
+        if on(F, "threat") and rt > 0.0 and r < rt:
             m[i, M_EXPOSURE_TIME] += dt
         m[i, M_MIN_AIRSPEED] = min(m[i, M_MIN_AIRSPEED], sig[i, R_AIRSPEED])
         m[i, M_MAX_AIRSPEED] = max(m[i, M_MAX_AIRSPEED], sig[i, R_AIRSPEED])
         k2 = p[P_DECAY_RATE]
         den = tan_half0[i]
-        if k2 > 0.0 and den > 0.0 and half[i] > HALF_TAN_FLOOR:
+        if on(F, "decay") and k2 > 0.0 and den > 0.0 and half[i] > HALF_TAN_FLOOR:
             m[i, M_DECAY_RATIO] = max(m[i, M_DECAY_RATIO], half[i] * growth / den)
         m[i, M_FINAL_DISTANCE_ERROR] = err
-        if last or not _uav_active(p, i, t + dt):
+        if last or not _uav_active(F, p, i, t + dt):
             m[i, M_FINAL_COURSE_ERROR] = abs(sig[i, R_COURSE_ERROR])
         m[i, M_CONTROL_EFFORT] += sig[i, R_HEADING_RATE] * sig[i, R_HEADING_RATE] * dt
 
 
 @nb.njit(cache=True, _nrt=False)
-def _count_crossings(prev_r, sig, p, m):
+def _count_crossings(F, prev_r, sig, p, m):
     """Threat-zone entries and exits between two consecutive steps."""
     rt = p[P_THREAT_RADIUS]
     for i in range(sig.shape[0]):
         r = sig[i, R_DISTANCE]
-        if rt > 0.0:
+        if on(F, "threat") and rt > 0.0:
             if prev_r[i] >= rt and r < rt:
                 m[i, M_ENTRIES] += 1.0
             elif prev_r[i] < rt and r >= rt:
@@ -501,8 +508,10 @@ def _sense(p, state, t, gnss, track, windows, held, meas):
 
 
 @nb.njit(cache=True, _nrt=False)
-def _draw_noise(p, t, noise):
+def _draw_noise(F, p, t, noise):
     """Measurement noise of one step, seeded per run: N(0, sigma^2) per axis (burst: x gain)."""
+    if not on(F, "noise"):
+        return                  # sigma = 0 in every run: ``noise`` stays zero, nothing is drawn
     sigma = p[P_POSITION_NOISE]
     if p[P_NOISE_BURST_START] >= 0.0 and p[P_NOISE_BURST_START] <= t < p[P_NOISE_BURST_END]:
         sigma *= p[P_NOISE_BURST_GAIN]
@@ -512,8 +521,12 @@ def _draw_noise(p, t, noise):
 
 
 @nb.njit(cache=True)
-def _simulate_run(law, state, p, lp, table, dist, seed, dt, n_steps, record_every, rec, m, fail):
+def _simulate_run(law, F, state, p, lp, table, dist, seed, dt, n_steps, record_every, rec, m,
+                  fail):
     """Integrate one run in place; returns its exit status (0 ok, 1 non-finite).
+
+    F: the ``Features`` of the batch (simulation/features.py); a part it leaves out is not
+    compiled in.
 
     dist: (n_steps + 1, D_COUNT) per step the wind's change dW (simulation/wind.py) and the
     target velocity's change dV (simulation/target.py) [m/s], or (0, D_COUNT) for a constant
@@ -556,7 +569,7 @@ def _simulate_run(law, state, p, lp, table, dist, seed, dt, n_steps, record_ever
         n_on += 1
     if p[P_OBSERVER] > 0.5:
         active[n_on:n_on + 4] = (S_XHAT, S_YHAT, S_PHIX, S_PHIY)
-    sensors = p[P_SENSORS] > 0.0
+    sensors = on(F, "sensors") and p[P_SENSORS] > 0.0
     gnss = _sensor_buffers(n, p[P_GNSS_RATE], p[P_GNSS_LATENCY], sensors)
     track = _sensor_buffers(n, p[P_TRACK_RATE], p[P_TRACK_LATENCY], sensors)
     windows = np.empty((1 if p[P_DROPOUT_START] >= 0.0 else 0, 2))
@@ -567,10 +580,10 @@ def _simulate_run(law, state, p, lp, table, dist, seed, dt, n_steps, record_ever
         held[1, i, 0], held[1, i, 1] = state[i, S_TGTX], state[i, S_TGTY]
         held[0, i, 0] = state[i, S_X] + held[1, i, 0]
         held[0, i, 1] = state[i, S_Y] + held[1, i, 1]
-    evasive = p[P_EVASIVE_RATE] > 0.0              # the target flees the nearest flying UAV
+    evasive = on(F, "evasive") and p[P_EVASIVE_RATE] > 0.0   # the target flees the nearest UAV
     evx, evy = p[P_EVASIVE_VX], p[P_EVASIVE_VY]
     nvx, nvy = evx, evy
-    hold_steps = int(p[P_HOLD_STEPS])
+    hold_steps = int(p[P_HOLD_STEPS]) if on(F, "hold") else 0
     unc_steps = max(int(p[P_UNCERTAINTY_STEPS]), 1)
     late = late_start(n_steps)
     growth = 1.0                                   # exp(k2 t), Lemma 3.3
@@ -578,45 +591,46 @@ def _simulate_run(law, state, p, lp, table, dist, seed, dt, n_steps, record_ever
     i_rec = 0
     for step in range(n_steps + 1):
         t = step * dt
-        if p[P_VELOCITY_UNCERTAINTY] > 0.0 and step % unc_steps == 0:
+        if on(F, "uncertainty") and p[P_VELOCITY_UNCERTAINTY] > 0.0 and step % unc_steps == 0:
             a = p[P_VELOCITY_UNCERTAINTY]
             dtx = np.random.uniform(-a, a)
             dty = np.random.uniform(-a, a)
         tx = p[P_TX] + dtx
         ty = p[P_TY] + dty
         wx, wy = p[P_WIND_X], p[P_WIND_Y]
-        if dist.shape[0] > 0:
+        if on(F, "world") and dist.shape[0] > 0:
             tx += dist[step, D_TARGET_X] - dist[step, D_WIND_X]
             ty += dist[step, D_TARGET_Y] - dist[step, D_WIND_Y]
             wx += dist[step, D_WIND_X]
             wy += dist[step, D_WIND_Y]
         if evasive:
-            mvx, mvy, nvx, nvy = _evasive_target_step(state, p, t, evx, evy, dt)
+            mvx, mvy, nvx, nvy = _evasive_target_step(F, state, p, t, evx, evy, dt)
             tx += mvx - (p[P_TX] + p[P_WIND_X])    # its mean velocity over the step, as dV
             ty += mvy - (p[P_TY] + p[P_WIND_Y])
         sample = hold_steps == 0 or step % hold_steps == 0
-        dropped = p[P_DROPOUT_START] >= 0.0 and p[P_DROPOUT_START] <= t < p[P_DROPOUT_END]
+        dropped = (on(F, "dropout") and p[P_DROPOUT_START] >= 0.0
+                   and p[P_DROPOUT_START] <= t < p[P_DROPOUT_END])
         if sensors:
             _sense(p, state, t, gnss, track, windows, held, meas)
         elif sample and not dropped:
-            _draw_noise(p, t, noise)
+            _draw_noise(F, p, t, noise)
             for i in range(n):
                 meas[i, 0] = state[i, S_X] + noise[i, 0]
                 meas[i, 1] = state[i, S_Y] + noise[i, 1]
         _heading_directions(state, cs)
         if sample:
-            _commands(state, meas, cs, p, table, t, law, lp, v_cmd, u_cmd)
+            _commands(F, state, meas, cs, p, table, t, law, lp, v_cmd, u_cmd)
         last = step == n_steps - 1
-        _record(state, meas, cs, v_cmd, u_cmd, p, table, t, t + dt, tx, ty, wx, wy,
+        _record(F, state, meas, cs, v_cmd, u_cmd, p, table, t, t + dt, tx, ty, wx, wy,
                 record_every > 0 or step == 0, last, half, sig)
         if step == 0:
             for i in range(n):
                 prev_r[i] = sig[i, R_DISTANCE]
                 # the ratio's denominator: 0 (metric off) when the wrapped chi_e0 is 0
                 tan_half0[i] = half[i] if sig[i, R_COURSE_ERROR] != 0.0 else 0.0
-        _count_crossings(prev_r, sig, p, m)
+        _count_crossings(F, prev_r, sig, p, m)
         if step < n_steps:
-            _update_metrics(sig, half, p, t, dt, step >= late, last, tan_half0, growth, m)
+            _update_metrics(F, sig, half, p, t, dt, step >= late, last, tan_half0, growth, m)
             growth *= step_growth
         if record_every > 0 and step % record_every == 0 and i_rec < rec.shape[0]:
             rec[i_rec] = sig
@@ -626,15 +640,15 @@ def _simulate_run(law, state, p, lp, table, dist, seed, dt, n_steps, record_ever
         # Between samples (hold) the laws and the measurement stay as they are; without hold,
         # every stage re-measures (noise of this step) and re-evaluates the laws.
         hold = hold_steps > 0 or dropped or sensors
-        _rates(state, meas, cs, v_cmd, u_cmd, p, t, tx, ty, wx, wy, k1)   # laws evaluated above
+        _rates(F, state, meas, cs, v_cmd, u_cmd, p, t, tx, ty, wx, wy, k1)   # laws evaluated above
         rk4_stage(state, k1, 0.5 * dt, tmp, active)
-        _closed_loop(tmp, meas, noise, cs, p, table, t + 0.5 * dt, tx, ty, wx, wy, hold, law, lp,
-                     v_cmd, u_cmd, k2)
+        _closed_loop(F, tmp, meas, noise, cs, p, table, t + 0.5 * dt, tx, ty, wx, wy, hold, law,
+                     lp, v_cmd, u_cmd, k2)
         rk4_stage(state, k2, 0.5 * dt, tmp, active)
-        _closed_loop(tmp, meas, noise, cs, p, table, t + 0.5 * dt, tx, ty, wx, wy, hold, law, lp,
-                     v_cmd, u_cmd, k3)
+        _closed_loop(F, tmp, meas, noise, cs, p, table, t + 0.5 * dt, tx, ty, wx, wy, hold, law,
+                     lp, v_cmd, u_cmd, k3)
         rk4_stage(state, k3, dt, tmp, active)
-        _closed_loop(tmp, meas, noise, cs, p, table, t + dt, tx, ty, wx, wy, hold, law, lp,
+        _closed_loop(F, tmp, meas, noise, cs, p, table, t + dt, tx, ty, wx, wy, hold, law, lp,
                      v_cmd, u_cmd, k4)
         rk4_update(state, k1, k2, k3, k4, dt, active)
         if evasive:
@@ -644,22 +658,24 @@ def _simulate_run(law, state, p, lp, table, dist, seed, dt, n_steps, record_ever
     return 0
 
 
-# Compiled (and cached) once per heading law: ``law`` is a ``HeadingLaw``, whose Numba type names
-# the law, and ``call_command`` inlines its command (control.law).
+# Compiled (and cached) once per heading law and set of features: ``law`` is a ``HeadingLaw``,
+# whose Numba type names the law, and ``call_command`` inlines its command (control.law);
+# ``features`` a ``Features`` (simulation/features.py).
 @nb.njit(cache=True, parallel=True)
-def simulate_tracking_batch(law, state, params, law_params, tables, dists, seeds, dt, n_steps,
-                            record_every, rec, metrics, status, fail):
+def simulate_tracking_batch(law, features, state, params, law_params, tables, dists, seeds, dt,
+                            n_steps, record_every, rec, metrics, status, fail):
     """Integrate B independent runs in parallel, in place.
 
-    law: the ``HeadingLaw``; law_params (B, K) its parameter rows;
+    law: the ``HeadingLaw``; law_params (B, K) its parameter rows; features: the parts of the
+    closed loop some run uses (``batch_features``);
     state (B, N, S_COUNT) initial -> final; params (B, P_COUNT); tables (B, n_table);
     dists (B, n_steps + 1, D_COUNT) wind and target changes, or (B, 0, D_COUNT);
     seeds (B,) int64; rec (T_rec, B, N, R_COUNT); metrics (B, N, M_COUNT), initialised by the
     caller; status (B,) int64; fail (B, 2): time [s] and UAV of a non-finite state.
     """
     for b in nb.prange(state.shape[0]):
-        status[b] = _simulate_run(law, state[b], params[b], law_params[b], tables[b], dists[b],
-                                  seeds[b], dt, n_steps, record_every, rec[:, b], metrics[b],
+        status[b] = _simulate_run(law, features, state[b], params[b], law_params[b], tables[b],
+                                  dists[b], seeds[b], dt, n_steps, record_every, rec[:, b], metrics[b],
                                   fail[b])
 
 
@@ -810,6 +826,33 @@ def _world_changes(configs, params, seeds, dt, n_steps):
     return out
 
 
+#: The optional parts of the closed loop, compiled in by group: a group is in when some run of
+#: the batch uses one of its parts (a few compilations per law, not one per combination).
+PART_GROUPS = (("decay",), ("observer", "stale"),
+               ("noise", "uncertainty", "dropout", "hold", "loss"), ("temporal", "separation", "threat"), ("lag", "actuator", "airspeed_lag"),
+               ("world", "sensors", "evasive"))
+
+
+def batch_features(params, dists):
+    """The ``Features`` of a batch: the groups of optional parts (``PART_GROUPS``) that some
+    run of ``params`` (B, P_COUNT) uses, "world" when ``dists`` holds per-step changes."""
+    p = params
+    used = {
+        "observer": p[:, P_OBSERVER] > 0.5, "lag": p[:, P_LAG] > 0.0,
+        "actuator": p[:, P_ACTUATOR] > 0.0, "airspeed_lag": p[:, P_AIRSPEED_TIME_CONSTANT] > 0.0,
+        "temporal": p[:, P_AIRSPEED_LAW] == AIRSPEED_TEMPORAL,
+        "separation": p[:, P_SEPARATION] != 0.0, "threat": p[:, P_THREAT_RADIUS] > 0.0,
+        "decay": p[:, P_DECAY_RATE] > 0.0, "noise": p[:, P_POSITION_NOISE] > 0.0,
+        "uncertainty": p[:, P_VELOCITY_UNCERTAINTY] > 0.0, "hold": p[:, P_HOLD_STEPS] > 0.0,
+        "dropout": p[:, P_DROPOUT_START] >= 0.0, "stale": p[:, P_STALE_START] >= 0.0,
+        "loss": p[:, P_LOSS_UAV] >= 0.0, "sensors": p[:, P_SENSORS] > 0.0,
+        "evasive": p[:, P_EVASIVE_RATE] > 0.0,
+    }
+    used["world"] = np.array([dists.shape[1] > 0])
+    return Features(name for group in PART_GROUPS if any(used[n].any() for n in group)
+                    for name in group)
+
+
 def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, configs=None):
     """Simulate a tracking scenario, one run or a batch; returns a ``SimulationResult``.
 
@@ -870,7 +913,7 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, 
     metrics[:, :, M_LAST_OUTSIDE] = -1.0
     status = np.zeros(n_runs, dtype=np.int64)
     fail = np.full((n_runs, 2), np.nan)
-    simulate_tracking_batch(law, state, params, np.ascontiguousarray(law_params), tables,
+    simulate_tracking_batch(law, batch_features(params, dists), state, params, np.ascontiguousarray(law_params), tables,
                             dists, np.ascontiguousarray(seeds, dtype=np.int64), config.dt, n_steps,
                             every if record else 0, rec, metrics, status, fail)
     signals = {name: Signal(name, unit, rec[:, :, :, idx], desc)
