@@ -8,6 +8,7 @@ simulators) and has a broadcasting NumPy ufunc twin built from the same kernel
 import math
 
 import numba as nb
+import numpy as np
 
 #: Distances below this are treated as zero [m]; far below any sensor resolution.
 R_EPSILON = 1e-9
@@ -120,3 +121,159 @@ def sign(value):
 
 wrap_to_pi_u = ufunc_twin(wrap_to_pi, _F8)
 saturate_u = ufunc_twin(saturate, _F8_2)
+
+
+# --- Branch-free polynomial sin, cos, atan2 (for loops that LLVM vectorizes) ------------
+#
+# libm's sin/cos/atan2 are calls, and a call in a loop body stops LLVM's loop vectorizer.
+# The kernels below are straight-line float64 arithmetic with selects (``a if c else b``,
+# which LLVM if-converts to blends), so a loop over lanes that calls them vectorizes. They
+# use no fastmath: Numba then emits no FMA contraction and no reassociation, so a kernel
+# gives the same bits in a scalar call and in any lane of a vectorized loop. They are
+# ``inline="always"`` (inlined in Numba IR): as calls they would block vectorization like
+# libm, being above LLVM's inlining threshold. Inlined, they take the caller's flags: a
+# fastmath caller would void both the error bounds (TwoSum needs exact rounding) and the
+# bit identity. A division is ``np.divide``, a bare fdiv: ``/`` adds Numba's
+# ZeroDivisionError branch, which blocks vectorization too.
+
+_ROUND = 6755399441055744.0          # 1.5 * 2**52: (v + _ROUND) - _ROUND rounds v to nearest
+_TWO_OVER_PI = 0.6366197723675814
+# pi/2 = _PIO2_1 + _PIO2_2 + _PIO2_3 + _PIO2_T to 7e-49: three 33-bit parts (k * part is
+# exact for integer k < 2**20) and the rounded tail (Cody & Waite 1980; fdlibm's split).
+_PIO2_1 = 1.5707963267341256         # 0x1.921fb544p+0
+_PIO2_2 = 6.077100506303966e-11      # 0x1.0b4611a6p-34
+_PIO2_3 = 2.0222662487111665e-21     # 0x1.3198a2ep-69
+_PIO2_T = 8.4784276603689e-32        # 0x1.b839a252049c1p-104
+# sin r = r + r z S(z), cos r = 1 - z/2 + z^2 C(z), z = r^2, |r| <= pi/4: Cephes sin.c
+# (Moshier 1992) minimax coefficients, highest power first.
+_SIN = (1.58962301576546568060e-10, -2.50507477628578072866e-8, 2.75573136213857245213e-6,
+        -1.98412698295895385996e-4, 8.33333333332211858878e-3, -1.66666666666666307295e-1)
+_COS = (-1.13585365213876817300e-11, 2.08757008419747316778e-9, -2.75573141792967388112e-7,
+        2.48015872888517045348e-5, -1.38888888888730564116e-3, 4.16666666666665929218e-2)
+# atan u = u + u z P(z) / Q(z), z = u^2, 0 <= |u| <= 0.66: Cephes atan.c (Moshier 1990);
+# Q's leading coefficient is 1.
+_ATAN_P = (-8.750608600031904122785e-1, -1.615753718733365076637e1, -7.500855792314704667340e1,
+           -1.228866684490136173410e2, -6.485021904942025371773e1)
+_ATAN_Q = (2.485846490142306297962e1, 1.650270098316988542046e2, 4.328810604912902668951e2,
+           4.853903996359136964868e2, 1.945506571482613964425e2)
+# Multiples of pi/4 as double-double (hi + lo), for the atan2 quadrant fix.
+_PIO4_HI, _PIO4_LO = 0.7853981633974483, 3.061616997868383e-17
+_PIO2_HI, _PIO2_LO = 1.5707963267948966, 6.123233995736766e-17
+_3PIO4_HI, _3PIO4_LO = 2.356194490192345, 9.184850993605148e-17
+_PI_HI, _PI_LO = 3.141592653589793, 1.2246467991473532e-16
+_2P1022 = 2.0**1022
+
+
+@nb.njit(cache=True, inline="always")
+def _two_sum(a, b):
+    """(s, e) with s = fl(a + b) and s + e = a + b exactly (Knuth's TwoSum, 6 flops)."""
+    s = a + b
+    bb = s - a
+    return s, (a - (s - bb)) + (b - bb)
+
+
+@nb.njit(cache=True, inline="always")
+def poly_sincos(x):
+    """(sin x, cos x) [rad] without libm: one range reduction shared by both.
+
+    Method: k = round(|x| 2/pi) (by adding and subtracting 1.5 * 2**52), then the reduced
+    r = |x| - k pi/2 as a double-double hi + lo by a Cody & Waite (1980) subtraction of pi/2
+    in three 33-bit parts and a tail (the split of fdlibm's __ieee754_rem_pio2): k times a part
+    is exact for k < 2**20, and the part differences are taken exactly with TwoSum. sin r and
+    cos r on |r| <= pi/4 are the Cephes sin.c polynomials (Moshier 1992), corrected to first
+    order in lo; the quadrant k mod 4 swaps and negates them by selects; sin takes the sign of
+    x, so sin(-x) = -sin(x) bit for bit (and sin(-0) = -0).
+
+    Accuracy: within 1 ulp for |x| <= 1.6e6 (k < 2**20); measured max 0.82 ulp (sin 0.81,
+    cos 0.82) against 80-bit sinl/cosl over 3.7e6 points (tests/test_vecmath.py). Beyond,
+    k * part rounds: the result is sin/cos of a point within about ulp(x)/2 of x (absolute
+    error 1e-9 at 1e7, 6e-5 at 1e12; no information once ulp(x) ~ 1, |x| > ~1e15), finite
+    and within [-1, 1] for every finite x. NaN and +-inf give NaN.
+    """
+    a = abs(x)
+    k = (a * _TWO_OVER_PI + _ROUND) - _ROUND
+    q = k - 4.0 * ((k * 0.25 + _ROUND) - _ROUND)          # k mod 4, in {-2, -1, 0, 1, 2}
+    t = a - k * _PIO2_1                                   # exact (Sterbenz)
+    s1, e1 = _two_sum(t, -(k * _PIO2_2))
+    s2, e2 = _two_sum(s1, -(k * _PIO2_3))
+    lo = (e1 + e2) - k * _PIO2_T
+    hi = s2 + lo
+    lo = (s2 - hi) + lo
+    wild = abs(hi) > 1.0                                  # only when |x| is far off the domain
+    hi = 0.0 if wild else hi
+    lo = 0.0 if wild else lo
+    z = hi * hi
+    ps = (((((_SIN[0] * z + _SIN[1]) * z + _SIN[2]) * z + _SIN[3]) * z + _SIN[4]) * z + _SIN[5])
+    pc = (((((_COS[0] * z + _COS[1]) * z + _COS[2]) * z + _COS[3]) * z + _COS[4]) * z + _COS[5])
+    hz = 0.5 * z
+    sr = hi + (hi * z * ps + lo * (1.0 - hz))             # sin(hi + lo)
+    w = 1.0 - hz
+    cr = w + (((1.0 - w) - hz) + (z * z * pc - hi * lo))  # cos(hi + lo); (1 - w) - hz exact
+    odd = abs(q) == 1.0
+    neg_sin = (q < 0.0) | (q > 1.5)                       # quadrant 2 or 3
+    neg_cos = (q > 0.5) | (q < -1.5)                      # quadrant 1 or 2
+    neg_sin = neg_sin != (math.copysign(1.0, x) < 0.0)
+    s = cr if odd else sr
+    c = sr if odd else cr
+    return (-s if neg_sin else s), (-c if neg_cos else c)
+
+
+@nb.njit(cache=True, inline="always")
+def poly_sin(x):
+    """sin x [rad]: ``poly_sincos(x)[0]`` (within 1 ulp for |x| <= 1.6e6; measured 0.81)."""
+    return poly_sincos(x)[0]
+
+
+@nb.njit(cache=True, inline="always")
+def poly_cos(x):
+    """cos x [rad]: ``poly_sincos(x)[1]`` (within 1 ulp for |x| <= 1.6e6; measured 0.82)."""
+    return poly_sincos(x)[1]
+
+
+@nb.njit(cache=True, inline="always")
+def poly_atan2(y, x):
+    """atan2(y, x) in [-pi, pi] [rad] without libm, with math.atan2's values at the edges.
+
+    Method: with a = min(|x|, |y|), b = max(|x|, |y|), the angle is atan(u) for u = a / b
+    <= 0.66, or pi/4 + atan(u) for u = (a - b) / (a + b) in [-0.21, 0] (a - b exact) when
+    a >= 0.66 b; atan u is the Cephes atan.c rational function (Moshier 1990). The octant fix adds a
+    multiple of pi/4 kept as a double-double (pi/2 - ., pi - ., by selects), and the sign of
+    y is copied last.
+
+    Edges as math.atan2: signed zeros (atan2(+-0, +0) = +-0, atan2(+-0, -0) = +-pi, the sign
+    of x read from its sign bit), one infinite argument, both infinite (+-pi/4, +-3pi/4), and
+    ratios that underflow or overflow (subnormal and near-overflow arguments included); NaN in
+    either argument gives NaN. Accuracy: within 2 ulp for all arguments; measured max 1.58 ulp
+    against 80-bit atan2l over 3.4e6 points (tests/test_vecmath.py), most of it the rounding
+    of the ratio a / b.
+    """
+    ax = abs(x)
+    ay = abs(y)
+    swap = ay > ax
+    a = ax if swap else ay
+    b = ay if swap else ax
+    inf = b == math.inf                                   # inf/inf would be NaN: use 1/1 or 0/1
+    a = (1.0 if a == math.inf else a * 0.0) if inf else a    # a * 0.0: NaN stays NaN
+    b = 1.0 if inf | (b == 0.0) else b                    # (0, 0): u = 0/1
+    mid = a >= 0.66 * b                                   # >=: 0.66 b rounds up for b = 5e-324
+    h = 0.5 if b > _2P1022 else 1.0                       # else a + b could overflow
+    u = np.divide((a - b) * h if mid else a, a * h + b * h if mid else b)
+    z = u * u
+    p = (((_ATAN_P[0] * z + _ATAN_P[1]) * z + _ATAN_P[2]) * z + _ATAN_P[3]) * z + _ATAN_P[4]
+    qq = ((((z + _ATAN_Q[0]) * z + _ATAN_Q[1]) * z + _ATAN_Q[2]) * z + _ATAN_Q[3]) * z + _ATAN_Q[4]
+    corr = u * z * np.divide(p, qq)                       # atan u = u + corr
+    neg_x = math.copysign(1.0, x) < 0.0
+    # angle = c + sgn * atan u; c = 0, pi/2, pi (|u| <= 0.66) or pi/4, 3pi/4 (mid)
+    sgn = -1.0 if swap != neg_x else 1.0
+    c_hi = (_3PIO4_HI if neg_x else _PIO4_HI) if mid else (
+        _PIO2_HI if swap else (_PI_HI if neg_x else 0.0))
+    c_lo = (_3PIO4_LO if neg_x else _PIO4_LO) if mid else (
+        _PIO2_LO if swap else (_PI_LO if neg_x else 0.0))
+    angle = c_hi + (sgn * u + (sgn * corr + c_lo))
+    return math.copysign(angle, y)
+
+
+@nb.njit(cache=True, inline="always")
+def poly_atan(x):
+    """atan x in [-pi/2, pi/2] [rad]: ``poly_atan2(x, 1.0)`` (within 2 ulp; measured 1.07)."""
+    return poly_atan2(x, 1.0)
