@@ -144,6 +144,17 @@ def test_looped_route_heads_back_to_the_first_waypoint():
     assert s[-1, 4] == 1 and s[-1, :2] == pytest.approx((6.0, 0.0), abs=1e-9)
 
 
+def test_a_step_longer_than_the_loop_drops_whole_laps():
+    # a 1 m square: 12.5 m from the first waypoint is 3 laps and 0.5 m along the first leg
+    sq = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    x, y, vx, vy, leg = tm.waypoint_step(0.0, 0.0, 1, sq, 12.5, True, 1.0)
+    assert (x, y, leg) == pytest.approx((0.5, 0.0, 1)) and (vx, vy) == pytest.approx((12.5, 0.0))
+    # legs far below the rounding of speed dt (found by hypothesis as a hang): it ends, on the route
+    tiny = np.array([[0.0, 0.0], [1e-300, 0.0]])
+    x, y, _, _, leg = tm.waypoint_step(0.0, 0.0, 1, tiny, 1.0, True, 1.0)
+    assert 0.0 <= x <= 1e-300 and y == 0.0 and leg in (0, 1)
+
+
 def test_stop_and_go_moves_only_while_going():
     # 2 m/s for 10 s, stopped 5 s: x(t) = 2 (10 floor(t / 15) + min(t mod 15, 10));
     # steps of 0.3 s straddle the switches

@@ -96,10 +96,19 @@ def waypoint_step(x, y, leg, waypoints, speed, loop, dt):
     from waypoints[0]). The target covers exactly speed dt [m] along the polyline, passing
     the waypoints it reaches within the step. At the last waypoint it stops (leg = n,
     velocity 0), or with `loop` heads back to waypoints[0]. Consecutive waypoints must differ
-    (validated), so every pass of the loop below consumes distance or ends it.
+    (validated). With `loop`, whole laps of the closed route are dropped first (they end where
+    they start), so the loop below passes each leg at most about once even when the legs are
+    below the rounding of speed dt (it would not end otherwise).
     """
     n = waypoints.shape[0]
     remaining = speed * dt
+    if loop and leg < n:
+        lap = 0.0                                   # the closed route's length
+        for j in range(n):
+            lap += math.hypot(waypoints[(j + 1) % n, 0] - waypoints[j, 0],
+                              waypoints[(j + 1) % n, 1] - waypoints[j, 1])
+        if lap > 0.0 and remaining >= lap:
+            remaining %= lap
     while leg < n:
         dx, dy = waypoints[leg, 0] - x, waypoints[leg, 1] - y
         dist = math.hypot(dx, dy)
