@@ -16,11 +16,12 @@ def test_batch_features_are_the_groups_some_run_uses():
     sc = load_scenario("ch3.s1", ["duration=1.0"])
     p = tk.parameter_row(sc)[None]
     none = np.zeros((1, 0, tk.D_COUNT))
-    assert _groups(tk.batch_features(p, none)) == {("decay",)}   # (3.8) with |T| < v0: Lemma 3.3
+    assert _groups(tk.batch_features(p, none, 1)) == {("decay",)}   # (3.8) with |T| < v0: Lemma 3.3
     noisy = replace(sc, {"noise.position_noise_std": 2.0})
     mixed = np.stack([tk.parameter_row(sc), tk.parameter_row(noisy)])
-    assert ("noise", "uncertainty", "dropout", "hold", "loss") in _groups(tk.batch_features(mixed, none))
-    assert "world" in tk.batch_features(p, np.zeros((1, 3, tk.D_COUNT))).names
+    noise_group = ("noise", "uncertainty", "dropout", "hold", "loss")
+    assert noise_group in _groups(tk.batch_features(mixed, none, 1))
+    assert "world" in tk.batch_features(p, np.zeros((1, 3, tk.D_COUNT)), 1).names
 
 
 def test_a_run_is_the_same_in_a_batch_that_compiles_more_parts():
@@ -37,3 +38,46 @@ def test_a_run_is_the_same_in_a_batch_that_compiles_more_parts():
         assert np.array_equal(value[0], both.metrics[name][0], equal_nan=True), name
     # and the noisy run did fly its own parts: its course differs
     assert not np.array_equal(both.final["x_r"][1], both.final["x_r"][0])
+
+
+def _ring(sc, n):
+    x0, y0 = sc.uavs[0].position
+    a = 2.0 * np.pi * np.arange(n) / n
+    return np.stack([x0 * np.cos(a), y0 + x0 * np.sin(a), sc.uavs[0].heading + a], axis=-1)[:, None]
+
+
+def test_lockstep_lanes_give_every_run_the_bits_it_has_alone():
+    # GIVEN LANES + 3 single-UAV runs (a full block and one of 3), each with its own gain and
+    # target velocity, one of them starting non-finite: every run must equal itself run alone,
+    # and the same runs in reverse order (other lanes, other blocks), bit for bit
+    sc = load_scenario("ch3.s1", ["duration=20.0"])
+    n = tk.LANES + 3
+    configs = [replace(sc, {"control.laws.saturated.gain": 0.1 + 0.02 * b,
+                            "world.target_velocity": (5.0 + 0.3 * b, 1.0)}) for b in range(n)]
+    poses = _ring(sc, n)
+    poses[4, 0, 0] = np.nan
+    assert "lanes" in tk.batch_features(np.stack([tk.parameter_row(c) for c in configs]),
+                                        np.zeros((n, 0, tk.D_COUNT)), 1).names
+    batch = tk.simulate_tracking(sc, poses=poses, configs=configs, record=False)
+    rev = tk.simulate_tracking(sc, poses=poses[::-1], configs=configs[::-1], record=False)
+    assert batch.status[4] == 1 and (batch.status == 1).sum() == 1
+    for b in range(n):
+        one = tk.simulate_tracking(sc, poses=poses[b:b + 1], configs=configs[b:b + 1], record=False)
+        assert one.status[0] == batch.status[b] == rev.status[n - 1 - b]
+        for got in (batch, rev):
+            k = b if got is batch else n - 1 - b
+            for name, value in one.final.items():
+                assert np.array_equal(value[0], got.final[name][k], equal_nan=True), (b, name)
+            for name, value in one.metrics.items():
+                assert np.array_equal(value[0], got.metrics[name][k], equal_nan=True), (b, name)
+    assert batch.failure[4]["time_s"] == rev.failure[n - 1 - 4]["time_s"]
+
+
+def test_recorded_lane_runs_equal_single_runs():
+    sc = load_scenario("ch3.s1", ["duration=5.0"])
+    poses = _ring(sc, 3)
+    batch = tk.simulate_tracking(sc, poses=poses)
+    for b in range(3):
+        one = tk.simulate_tracking(sc, poses=poses[b:b + 1])
+        for name, sig in one.signals.items():
+            assert np.array_equal(sig.values[:, 0], batch.signals[name].values[:, b]), name

@@ -70,7 +70,8 @@ def sample_and_hold(time, true_value, noise, stamps, values, counters, held,
     while (counters[DELIVERED] < counters[TAKEN]
            and stamps[counters[DELIVERED] % cap] + latency_s <= time + TIME_EPSILON):
         if not lost:
-            held[:] = values[counters[DELIVERED] % cap]
+            for i in range(held.shape[0]):   # element by element: no temporary array
+                held[i] = values[counters[DELIVERED] % cap, i]
             updated = True
         counters[DELIVERED] += 1
     return updated

@@ -9,7 +9,7 @@ import numba as nb
 import numpy as np
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=False)
 def rk4_stage(state, slope, h, out, columns=None):
     """out = state + h * slope (the argument of the next RK4 stage).
 
@@ -28,7 +28,7 @@ def rk4_stage(state, slope, h, out, columns=None):
                 out[i, j] = state[i, j] + h * slope[i, j]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=False)
 def rk4_update(state, k1, k2, k3, k4, dt, columns=None):
     """state += dt/6 (k1 + 2 k2 + 2 k3 + k4), in place (only ``columns`` if given, as in
     ``rk4_stage``: the other components have zero rates and stay as they are)."""
@@ -44,7 +44,7 @@ def rk4_update(state, k1, k2, k3, k4, dt, columns=None):
                 state[i, j] += c * (k1[i, j] + 2.0 * k2[i, j] + 2.0 * k3[i, j] + k4[i, j])
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=False)
 def all_finite(state):
     """True when every entry of ``state`` is finite (the simulators' non-finite guard)."""
     for i in range(state.shape[0]):
@@ -55,7 +55,7 @@ def all_finite(state):
     return True
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=False)
 def report_nonfinite(state, t, fail):
     """The non-finite stop of every kernel: ``fail`` = (t [s], first UAV whose state row holds a
     NaN or inf); returns ``RunStatus.NON_FINITE`` (1)."""

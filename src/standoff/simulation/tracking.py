@@ -27,8 +27,9 @@ simulation/features.py).
 
 Fixed-step RK4; the laws are evaluated at every RK4 stage (the continuous-time closed loop of
 the thesis's analysis) or, with ``hold_steps`` > 0, sampled every ``hold_steps`` steps and held
-(zero-order hold). Runs are independent (``prange`` over the leading run axis) and every random
-draw is made inside the run from its own seed, so a run does not depend on its batch.
+(zero-order hold). Runs are independent (``prange`` over blocks of runs) and every random draw
+is made inside the run from its own seed, so a run does not depend on its batch. Single-UAV
+runs without random draws advance LANES at a time in lockstep (``lane_eligible``).
 
 Array layout (named indices below, never bare numbers):
 state (B, N, S_COUNT), params (B, P_COUNT), law parameter rows (B, K), tau tables (B, n_table),
@@ -36,6 +37,7 @@ records (T, B, N, R_COUNT), metrics (B, N, M_COUNT).
 """
 
 import math
+from collections import namedtuple
 
 import numba as nb
 import numpy as np
@@ -180,15 +182,29 @@ HALF_TAN_FLOOR = math.tan(0.5 * CHI_E_FLOOR)   # |tan(chi_e / 2)| at |chi_e| = C
 # ``_nrt`` is a private Numba option (tested on 0.68; pyproject.toml bounds Numba below 0.70).
 
 
+# The kernel advances a *block* of rows in lockstep: the N UAVs of one run, or, with the "lanes"
+# feature, one UAV of each of up to LANES single-UAV runs. Block arrays are (row, component), and
+# p (rows, P_COUNT) holds each row's run parameters. Each stage runs one loop over the rows (the
+# laws, then the rates); with lanes the LANES independent rows give the core independent work to
+# overlap. A row's arithmetic never depends on the other rows of a lane block, so a run gives the
+# same bits in any block and lane (tested).
+
+#: Runs advanced in lockstep by one thread when the batch allows it (``lane_eligible``).
+LANES = 16
+
+
 @nb.njit(cache=True, _nrt=False)
 def _uav_active(F, p, i, t):
     """False once UAV i is lost (fault injection); a lost UAV keeps its last state."""
-    return not (on(F, "loss") and p[P_LOSS_UAV] == i and t >= p[P_LOSS_TIME])
+    return not (on(F, "loss") and p[i, P_LOSS_UAV] == i and t >= p[i, P_LOSS_TIME])
 
 
 @nb.njit(cache=True, _nrt=False)
 def _ahead(F, p, i, t):
-    """Index of the nearest active UAV ahead of i in the leader-follower chain; -1 for a leader."""
+    """Index of the nearest active UAV ahead of i in the leader-follower chain; -1 for a leader
+    (and for every row of a lane block: its rows are different runs)."""
+    if on(F, "lanes"):
+        return -1
     j = i - 1
     while j >= 0 and not _uav_active(F, p, j, t):
         j -= 1
@@ -198,116 +214,108 @@ def _ahead(F, p, i, t):
 @nb.njit(cache=True, _nrt=False)
 def _assumed_velocity(F, p, state, i):
     """(T_x, T_y) UAV i's laws use: the observer's bounded estimate (3.26) or the assumed T."""
-    if on(F, "observer") and p[P_OBSERVER] > 0.5:
-        return (bounded_estimate(state[i, S_PHIX], p[P_TSTAR]),
-                bounded_estimate(state[i, S_PHIY], p[P_TSTAR]))
-    return p[P_TX_ASSUMED], p[P_TY_ASSUMED]
+    if on(F, "observer") and p[i, P_OBSERVER] > 0.5:
+        return (bounded_estimate(state[i, S_PHIX], p[i, P_TSTAR]),
+                bounded_estimate(state[i, S_PHIY], p[i, P_TSTAR]))
+    return p[i, P_TX_ASSUMED], p[i, P_TY_ASSUMED]
 
 
 @nb.njit(cache=True, _nrt=False)
-def _heading_directions(state, cs):
-    """cos psi, sin psi of every UAV into ``cs`` (N, 2): evaluated once per RK4 stage, shared
-    by the laws, the rates and the recorded signals of that stage."""
-    for i in range(state.shape[0]):
-        psi = state[i, S_PSI]
-        cs[i, 0] = math.cos(psi)
-        cs[i, 1] = math.sin(psi)
+def _commands(F, state, meas, cs, p, tables, runs, t, law, lp, v_out, u_out, i):
+    """Evaluate the laws of row i: airspeed (5.8)-(5.9) then the heading law.
 
-
-@nb.njit(cache=True, _nrt=False)
-def _commands(F, state, meas, cs, p, table, t, law, lp, v_out, u_out):
-    """Evaluate the laws for every UAV: airspeed (5.8)-(5.9) then the heading law.
-
-    ``meas`` (N, 2) holds the measured relative positions the laws see, ``cs`` (N, 2)
-    cos psi, sin psi of the state, ``law`` the heading law's command and ``lp`` its parameter
-    row. Writes the commanded airspeed ``v_out`` and heading rate ``u_out`` (before (2.2)).
+    ``meas`` (rows, 2) holds the measured relative positions the laws see (the rows ahead of i
+    included), ``cs`` (rows, 2) cos psi, sin psi of the state, ``law`` the heading law's command
+    and ``lp`` (rows, K) its parameter rows; ``tables[runs[i]]`` is row i's temporal-phase table.
+    Writes the commanded airspeed ``v_out[i]`` and heading rate ``u_out[i]`` (before (2.2)).
     With ``P_DIRECTION`` = -1 the law sees the mirror image (y, psi, T_y negated) and its command
     is negated; with +1 the products are exact, so the counter-clockwise case is unchanged.
     """
-    n = state.shape[0]
-    v0 = p[P_AIRSPEED]
-    rd = p[P_STANDOFF_RADIUS]
-    d = p[P_DIRECTION]
-    for i in range(n):
-        v_out[i] = v0
-        if on(F, "temporal") and p[P_AIRSPEED_LAW] == AIRSPEED_TEMPORAL:
-            j = _ahead(F, p, i, t)
-            if j >= 0:
-                tau_j = temporal_phase(math.atan2(d * meas[j, 1], meas[j, 0]), table)
-                tau_i = temporal_phase(math.atan2(d * meas[i, 1], meas[i, 0]), table)
-                dtau = separation_error(tau_j, tau_i, p[P_SEPARATION])
-                v_out[i] = follower_airspeed(v0, p[P_AIRSPEED_MARGIN], dtau,
-                                             math.hypot(meas[j, 0], meas[j, 1]),
-                                             math.hypot(meas[i, 0], meas[i, 1]), rd)
-    for i in range(n):
-        tx, ty = _assumed_velocity(F, p, state, i)
-        obs = Observation(meas[i, 0], d * meas[i, 1], d * state[i, S_PSI], cs[i, 0], d * cs[i, 1],
-                          v_out[i], tx, d * ty, t, rd, p[P_MAX_HEADING_RATE], p[P_THREAT_RADIUS])
-        u_out[i] = d * call_command(law, obs, lp)
+    v_out[i] = p[i, P_AIRSPEED]
+    d = p[i, P_DIRECTION]
+    if on(F, "temporal") and p[i, P_AIRSPEED_LAW] == AIRSPEED_TEMPORAL:
+        j = _ahead(F, p, i, t)
+        if j >= 0:
+            table = tables[runs[i]]
+            tau_j = temporal_phase(math.atan2(d * meas[j, 1], meas[j, 0]), table)
+            tau_i = temporal_phase(math.atan2(d * meas[i, 1], meas[i, 0]), table)
+            dtau = separation_error(tau_j, tau_i, p[i, P_SEPARATION])
+            v_out[i] = follower_airspeed(p[i, P_AIRSPEED], p[i, P_AIRSPEED_MARGIN], dtau,
+                                         math.hypot(meas[j, 0], meas[j, 1]),
+                                         math.hypot(meas[i, 0], meas[i, 1]),
+                                         p[i, P_STANDOFF_RADIUS])
+    tx, ty = _assumed_velocity(F, p, state, i)
+    obs = Observation(meas[i, 0], d * meas[i, 1], d * state[i, S_PSI], cs[i, 0], d * cs[i, 1],
+                      v_out[i], tx, d * ty, t, p[i, P_STANDOFF_RADIUS],
+                      p[i, P_MAX_HEADING_RATE], p[i, P_THREAT_RADIUS])
+    u_out[i] = d * call_command(law, obs, lp[i])
 
 
 @nb.njit(cache=True, _nrt=False)
-def _bank_angle(s, u, v, p):
-    """Bank phi [rad] in effect with [actuator]: the roll state, or with roll_time_constant = 0
-    the bank command phi_c = atan(V u / g) of the constrained command u itself."""
-    if p[P_ROLL_TIME_CONSTANT] > 0.0:
-        return s[S_BANK]
-    return bank_command(u, v, p[P_MAX_BANK])
+def _bank_angle(state, i, u, v, p):
+    """Bank phi [rad] of row i in effect with [actuator]: the roll state, or with
+    roll_time_constant = 0 the bank command phi_c = atan(V u / g) of the constrained command u."""
+    if p[i, P_ROLL_TIME_CONSTANT] > 0.0:
+        return state[i, S_BANK]
+    return bank_command(u, v, p[i, P_MAX_BANK])
 
 
 @nb.njit(cache=True, _nrt=False)
-def _applied_airspeed(F, s, v, p):
-    """Airspeed [m/s] the UAV flies: the airspeed state with an [actuator] airspeed response,
+def _applied_airspeed(F, state, i, v, p):
+    """Airspeed [m/s] row i flies: the airspeed state with an [actuator] airspeed response,
     else the constrained command ``v`` itself."""
-    return s[S_AIRSPEED] if on(F, "airspeed_lag") and p[P_AIRSPEED_TIME_CONSTANT] > 0.0 else v
+    if on(F, "airspeed_lag") and p[i, P_AIRSPEED_TIME_CONSTANT] > 0.0:
+        return state[i, S_AIRSPEED]
+    return v
 
 
 @nb.njit(cache=True, _nrt=False)
-def _rates(F, state, meas, cs, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, wind_x, wind_y, out):
-    """d state / dt of every UAV: (2.5), the lag of §3.4.2, the observer (3.27)-(3.28).
+def _rates(F, state, meas, cs, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, wind_x, wind_y, out, i):
+    """d state / dt of row i (into out[i]): (2.5), the lag of §3.4.2, the observer (3.27)-(3.28).
 
-    (ttrue_x, ttrue_y) is the true T, (wind_x, wind_y) the wind of this step [m/s]: the target's
-    inertial velocity is T + W. The commanded (v, u) pass through the input constraints (2.2)
-    here, the one place where they act. A lost UAV is frozen (zero rates).
+    (ttrue_x, ttrue_y) (rows,) is the true T, (wind_x, wind_y) the wind of this step [m/s]: the
+    target's inertial velocity is T + W. The commanded (v, u) pass through the input constraints
+    (2.2) here, the one place where they act. A lost UAV is frozen (zero rates).
     """
-    for i in range(state.shape[0]):
-        for c in range(S_COUNT):
-            out[i, c] = 0.0
-        if not _uav_active(F, p, i, t):
-            continue
-        v_c, u = constrain_inputs(v_cmd[i], u_cmd[i], p[P_MIN_AIRSPEED], p[P_MAX_AIRSPEED],
-                                  p[P_MAX_HEADING_RATE])
-        v = _applied_airspeed(F, state[i], v_c, p)
-        if on(F, "airspeed_lag") and p[P_AIRSPEED_TIME_CONSTANT] > 0.0:   # v' = (v_c - v) / tau_v
-            out[i, S_AIRSPEED] = first_order_lag_rate(v, v_c, p[P_AIRSPEED_TIME_CONSTANT], math.inf)
-        psi = state[i, S_PSI]
-        out[i, S_X], out[i, S_Y] = relative_velocity(v, cs[i, 0], cs[i, 1], ttrue_x, ttrue_y)
-        if on(F, "actuator") and p[P_ACTUATOR] > 0.0:
-            phi = _bank_angle(state[i], u, v, p)
-            out[i, S_PSI] = coordinated_turn_rate(phi, v)
-            if p[P_ROLL_TIME_CONSTANT] > 0.0:
-                out[i, S_BANK] = first_order_lag_rate(phi, bank_command(u, v, p[P_MAX_BANK]),
-                                                      p[P_ROLL_TIME_CONSTANT], p[P_MAX_ROLL_RATE])
-        elif on(F, "lag") and p[P_LAG] > 0.0:
-            out[i, S_PSI] = state[i, S_PSI_RATE]
-            out[i, S_PSI_RATE] = heading_rate_lag(u, state[i, S_PSI_RATE], p[P_LAG])
-        else:
-            out[i, S_PSI] = u
-        if on(F, "observer") and p[P_OBSERVER] > 0.5:
-            dx, dy, dpx, dpy = observer_rates(v, psi, meas[i, 0], meas[i, 1], state[i, S_XHAT],
-                                              state[i, S_YHAT], state[i, S_PHIX], state[i, S_PHIY],
-                                              p[P_K3], p[P_K4], p[P_GAMMA], p[P_TSTAR])
-            out[i, S_XHAT] = dx
-            out[i, S_YHAT] = dy
-            if not (on(F, "stale") and p[P_STALE_START] >= 0.0
-                    and p[P_STALE_START] <= t < p[P_STALE_END]):
-                out[i, S_PHIX] = dpx      # stale-estimate fault: phi_hat, hence T_hat, held
-                out[i, S_PHIY] = dpy
-        out[i, S_TGTX] = ttrue_x + wind_x
-        out[i, S_TGTY] = ttrue_y + wind_y
+    for c in range(S_COUNT):
+        out[i, c] = 0.0
+    if not _uav_active(F, p, i, t):
+        return
+    v_c, u = constrain_inputs(v_cmd[i], u_cmd[i], p[i, P_MIN_AIRSPEED], p[i, P_MAX_AIRSPEED],
+                              p[i, P_MAX_HEADING_RATE])
+    v = _applied_airspeed(F, state, i, v_c, p)
+    if on(F, "airspeed_lag") and p[i, P_AIRSPEED_TIME_CONSTANT] > 0.0:   # (v_c - v) / tau_v
+        out[i, S_AIRSPEED] = first_order_lag_rate(v, v_c, p[i, P_AIRSPEED_TIME_CONSTANT],
+                                                  math.inf)
+    out[i, S_X], out[i, S_Y] = relative_velocity(v, cs[i, 0], cs[i, 1], ttrue_x[i], ttrue_y[i])
+    if on(F, "actuator") and p[i, P_ACTUATOR] > 0.0:
+        phi = _bank_angle(state, i, u, v, p)
+        out[i, S_PSI] = coordinated_turn_rate(phi, v)
+        if p[i, P_ROLL_TIME_CONSTANT] > 0.0:
+            out[i, S_BANK] = first_order_lag_rate(phi, bank_command(u, v, p[i, P_MAX_BANK]),
+                                                  p[i, P_ROLL_TIME_CONSTANT],
+                                                  p[i, P_MAX_ROLL_RATE])
+    elif on(F, "lag") and p[i, P_LAG] > 0.0:
+        out[i, S_PSI] = state[i, S_PSI_RATE]
+        out[i, S_PSI_RATE] = heading_rate_lag(u, state[i, S_PSI_RATE], p[i, P_LAG])
+    else:
+        out[i, S_PSI] = u
+    if on(F, "observer") and p[i, P_OBSERVER] > 0.5:
+        dx, dy, dpx, dpy = observer_rates(v, state[i, S_PSI], meas[i, 0], meas[i, 1],
+                                          state[i, S_XHAT], state[i, S_YHAT], state[i, S_PHIX],
+                                          state[i, S_PHIY], p[i, P_K3], p[i, P_K4],
+                                          p[i, P_GAMMA], p[i, P_TSTAR])
+        out[i, S_XHAT] = dx
+        out[i, S_YHAT] = dy
+        if not (on(F, "stale") and p[i, P_STALE_START] >= 0.0
+                and p[i, P_STALE_START] <= t < p[i, P_STALE_END]):
+            out[i, S_PHIX] = dpx      # stale-estimate fault: phi_hat, hence T_hat, held
+            out[i, S_PHIY] = dpy
+    out[i, S_TGTX] = ttrue_x[i] + wind_x[i]
+    out[i, S_TGTY] = ttrue_y[i] + wind_y[i]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=False)
 def _evasive_target_step(F, state, p, t, vx, vy, dt):
     """One exact `evasive_step` of the target away from the nearest flying UAV at t.
 
@@ -321,28 +329,32 @@ def _evasive_target_step(F, state, p, t, vx, vy, dt):
             d = math.hypot(state[i, S_X], state[i, S_Y])
             if d < best:
                 best, ux, uy = d, state[i, S_X] + x, state[i, S_Y] + y
-    nx, ny, nvx, nvy = evasive_step(x, y, vx, vy, ux, uy, p[P_EVASIVE_RATE], dt)
+    nx, ny, nvx, nvy = evasive_step(x, y, vx, vy, ux, uy, p[0, P_EVASIVE_RATE], dt)
     return (nx - x) / dt, (ny - y) / dt, nvx, nvy
 
 
 @nb.njit(cache=True, _nrt=False)
-def _closed_loop(F, state, meas, noise, cs, p, table, t, ttrue_x, ttrue_y, wind_x, wind_y, hold,
-                 law, lp, v_cmd, u_cmd, out):
-    """One RK4 stage (2nd-4th): measure (noise held over the step), evaluate the laws unless
-    held, rates."""
-    _heading_directions(state, cs)
-    if not hold:
-        for i in range(state.shape[0]):
+def _closed_loop(F, state, meas, noise, cs, p, tables, runs, t, ttrue_x, ttrue_y, wind_x, wind_y,
+                 measure, evaluate, law, lp, v_cmd, u_cmd, out):
+    """One RK4 stage, row by row in one loop: cos psi, sin psi (``cs``, shared by the laws,
+    the rates and the step's record), the measurement (``measure``: state + the step's noise), the
+    laws (``evaluate``; else the held commands) and the rates into ``out``."""
+    for i in range(state.shape[0]):
+        psi = state[i, S_PSI]
+        cs[i, 0] = math.cos(psi)
+        cs[i, 1] = math.sin(psi)
+        if measure:
             meas[i, 0] = state[i, S_X] + noise[i, 0]
             meas[i, 1] = state[i, S_Y] + noise[i, 1]
-        _commands(F, state, meas, cs, p, table, t, law, lp, v_cmd, u_cmd)
-    _rates(F, state, meas, cs, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, wind_x, wind_y, out)
+        if evaluate:
+            _commands(F, state, meas, cs, p, tables, runs, t, law, lp, v_cmd, u_cmd, i)
+        _rates(F, state, meas, cs, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, wind_x, wind_y, out, i)
 
 
 @nb.njit(cache=True, _nrt=False)
-def _record(F, state, meas, cs, v_cmd, u_cmd, p, table, t, t_next, ttrue_x, ttrue_y, wind_x,
-            wind_y, full, last, half, out):
-    """Signals of every UAV at time t (``out`` is (N, R_COUNT)).
+def _record(F, state, meas, cs, v_cmd, u_cmd, p, tables, runs, t, t_next, ttrue_x, ttrue_y,
+            wind_x, wind_y, full, last, half, out):
+    """Signals of every row at time t (``out`` is (rows, R_COUNT)).
 
     ``full`` False (metrics only, no history kept) fills just what ``_update_metrics`` and
     ``_count_crossings`` read: distance, course error, heading rate, airspeed, activity and,
@@ -351,84 +363,82 @@ def _record(F, state, meas, cs, v_cmd, u_cmd, p, table, t, t_next, ttrue_x, ttru
     The course error is chi_e of (3.4) of the true relative velocity at the true position,
     whatever the law, evaluated when ``full``, at the ``last`` step, and at a UAV's last step
     before it is lost (at ``t_next``): the steps whose |chi_e| the metrics keep as the final
-    one; ``half`` (N,) receives its
-    |tan(chi_e / 2)| (Lemma 3.3, by the half-angle identity: no trigonometry) when the decay
-    metric is on; the clock angle and temporal phase are those of the mirrored frame with
-    ``P_DIRECTION`` = -1 (the frame the airspeed law (5.8)-(5.9) works in).
+    one; ``half`` (rows,) receives its |tan(chi_e / 2)| (Lemma 3.3, by the half-angle identity:
+    no trigonometry) when the decay metric is on; the clock angle and temporal phase are those
+    of the mirrored frame with ``P_DIRECTION`` = -1 (the frame the airspeed law (5.8)-(5.9)
+    works in).
     """
     n = state.shape[0]
-    rd = p[P_STANDOFF_RADIUS]
     for i in range(n):
-        s = state[i]
-        v, u = constrain_inputs(v_cmd[i], u_cmd[i], p[P_MIN_AIRSPEED], p[P_MAX_AIRSPEED],
-                                p[P_MAX_HEADING_RATE])
-        v = _applied_airspeed(F, s, v, p)
-        if on(F, "actuator") and p[P_ACTUATOR] > 0.0:
-            out[i, R_BANK] = _bank_angle(s, u, v, p)
+        x, y, rd = state[i, S_X], state[i, S_Y], p[i, P_STANDOFF_RADIUS]
+        v, u = constrain_inputs(v_cmd[i], u_cmd[i], p[i, P_MIN_AIRSPEED], p[i, P_MAX_AIRSPEED],
+                                p[i, P_MAX_HEADING_RATE])
+        v = _applied_airspeed(F, state, i, v, p)
+        if on(F, "actuator") and p[i, P_ACTUATOR] > 0.0:
+            out[i, R_BANK] = _bank_angle(state, i, u, v, p)
             u = coordinated_turn_rate(out[i, R_BANK], v)
-        elif on(F, "lag") and p[P_LAG] > 0.0:
-            u = s[S_PSI_RATE]
+        elif on(F, "lag") and p[i, P_LAG] > 0.0:
+            u = state[i, S_PSI_RATE]
         out[i, R_HEADING_RATE] = u
         out[i, R_AIRSPEED] = v
-        out[i, R_DISTANCE] = math.hypot(s[S_X], s[S_Y])
+        out[i, R_DISTANCE] = math.hypot(x, y)
         tx, ty = _assumed_velocity(F, p, state, i)
-        vx, vy = relative_velocity(v, cs[i, 0], cs[i, 1], ttrue_x, ttrue_y)
+        vx, vy = relative_velocity(v, cs[i, 0], cs[i, 1], ttrue_x[i], ttrue_y[i])
         if full or last or not _uav_active(F, p, i, t_next):
-            out[i, R_COURSE_ERROR] = course_error_and_rate(s[S_X], s[S_Y], vx, vy, rd)[0]
-        if on(F, "decay") and p[P_DECAY_RATE] > 0.0:
-            half[i] = course_error_half_tangent(s[S_X], s[S_Y], vx, vy, rd)
+            out[i, R_COURSE_ERROR] = course_error_and_rate(x, y, vx, vy, rd)[0]
+        if on(F, "decay") and p[i, P_DECAY_RATE] > 0.0:
+            half[i] = course_error_half_tangent(x, y, vx, vy, rd)
         out[i, R_ACTIVE] = 1.0 if _uav_active(F, p, i, t) else 0.0
-        if not (full or (on(F, "separation") and p[P_SEPARATION] != 0.0)):
+        if not (full or (on(F, "separation") and p[i, P_SEPARATION] != 0.0)):
             continue
-        theta = math.atan2(p[P_DIRECTION] * s[S_Y], s[S_X])
+        table = tables[runs[i]]
+        theta = math.atan2(p[i, P_DIRECTION] * y, x)
         out[i, R_CLOCK_ANGLE] = theta
         out[i, R_TEMPORAL_PHASE] = temporal_phase(theta, table) if table.shape[0] > 1 else theta
         if not full:
             continue
-        psi = wrap_to_pi(s[S_PSI])
-        out[i, R_X] = s[S_X]
-        out[i, R_Y] = s[S_Y]
+        psi = wrap_to_pi(state[i, S_PSI])
+        out[i, R_X] = x
+        out[i, R_Y] = y
         out[i, R_PSI] = psi
         out[i, R_HEADING_RATE_COMMAND] = u_cmd[i]
         out[i, R_THAT_X] = tx
         out[i, R_THAT_Y] = ty
-        out[i, R_T_X] = ttrue_x
-        out[i, R_T_Y] = ttrue_y
-        out[i, R_WIND_X] = wind_x
-        out[i, R_WIND_Y] = wind_y
+        out[i, R_T_X] = ttrue_x[i]
+        out[i, R_T_Y] = ttrue_y[i]
+        out[i, R_WIND_X] = wind_x[i]
+        out[i, R_WIND_Y] = wind_y[i]
         out[i, R_MEASURED_X] = meas[i, 0]
         out[i, R_MEASURED_Y] = meas[i, 1]
-        out[i, R_TGT_X] = s[S_TGTX]
-        out[i, R_TGT_Y] = s[S_TGTY]
-        out[i, R_THREAT_ANGLE] = threat_angle(s[S_X], s[S_Y], psi)
-        out[i, R_HEADING_ERROR] = wrap_to_pi(psi - desired_course(s[S_X], s[S_Y], psi, rd))
-    for i in range(n):
+        out[i, R_TGT_X] = state[i, S_TGTX]
+        out[i, R_TGT_Y] = state[i, S_TGTY]
+        out[i, R_THREAT_ANGLE] = threat_angle(x, y, psi)
+        out[i, R_HEADING_ERROR] = wrap_to_pi(psi - desired_course(x, y, psi, rd))
+    for i in range(n if on(F, "separation") else 0):   # else they stay 0
         out[i, R_SEPARATION_ERROR] = 0.0
         out[i, R_SPATIAL_ERROR] = 0.0
-        if not on(F, "separation"):
-            continue
         j = _ahead(F, p, i, t)
-        if j >= 0 and p[P_SEPARATION] != 0.0 and _uav_active(F, p, i, t):
-            out[i, R_SEPARATION_ERROR] = separation_error(out[j, R_TEMPORAL_PHASE],
-                                                          out[i, R_TEMPORAL_PHASE], p[P_SEPARATION])
-            out[i, R_SPATIAL_ERROR] = separation_error(out[j, R_CLOCK_ANGLE],
-                                                       out[i, R_CLOCK_ANGLE], p[P_SEPARATION])
+        if j >= 0 and p[i, P_SEPARATION] != 0.0 and _uav_active(F, p, i, t):
+            out[i, R_SEPARATION_ERROR] = separation_error(
+                out[j, R_TEMPORAL_PHASE], out[i, R_TEMPORAL_PHASE], p[i, P_SEPARATION])
+            out[i, R_SPATIAL_ERROR] = separation_error(out[j, R_CLOCK_ANGLE], out[i, R_CLOCK_ANGLE],
+                                                       p[i, P_SEPARATION])
 
 
 @nb.njit(cache=True, _nrt=False)
-def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, m):
-    """Fold the signals of one step into the streaming metrics (``m`` is (N, M_COUNT)).
+def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, alive, m):
+    """Fold the signals of one step into the streaming metrics (``m`` is (rows, M_COUNT)).
 
-    ``growth`` is exp(k2 t) of Lemma 3.3, kept by the caller as a running product;
-    ``tan_half0`` (N,) is |tan(chi_e0 / 2)| of the initial course errors, computed once, and
-    ``half`` (N,) that of this step; the |chi_e| of the ``last`` step (or of a UAV's last step
-    before it is lost) is the final one.
+    ``growth`` (rows,) is exp(k2 t) of Lemma 3.3, kept by the caller as a running product;
+    ``tan_half0`` (rows,) is |tan(chi_e0 / 2)| of the initial course errors, computed once, and
+    ``half`` (rows,) that of this step; the |chi_e| of the ``last`` step (or of a UAV's last step
+    before it is lost) is the final one. Rows not ``alive`` (a stopped run of a lane block) and
+    lost UAVs are skipped.
     """
-    rd = p[P_STANDOFF_RADIUS]
-    rt = p[P_THREAT_RADIUS]
     for i in range(sig.shape[0]):
-        if sig[i, R_ACTIVE] < 0.5:
+        if sig[i, R_ACTIVE] < 0.5 or (on(F, "lanes") and not alive[i]):
             continue
+        rd = p[i, P_STANDOFF_RADIUS]
         r = sig[i, R_DISTANCE]
         err = abs(r - rd)
         m[i, M_STEPS] += 1.0
@@ -439,18 +449,17 @@ def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, m):
             m[i, M_LATE_SPATIAL_ERROR] += abs(sig[i, R_SPATIAL_ERROR])
         if err > 0.05 * rd:
             m[i, M_LAST_OUTSIDE] = t
-        if abs(sig[i, R_HEADING_RATE]) >= p[P_MAX_HEADING_RATE] * (1.0 - 1e-12):
+        if abs(sig[i, R_HEADING_RATE]) >= p[i, P_MAX_HEADING_RATE] * (1.0 - 1e-12):
             m[i, M_SATURATED_STEPS] += 1.0
         m[i, M_MIN_DISTANCE] = min(m[i, M_MIN_DISTANCE], r)
         m[i, M_MAX_DISTANCE] = max(m[i, M_MAX_DISTANCE], r)
-        if on(F, "threat") and rt > 0.0 and r < rt:
+        if on(F, "threat") and p[i, P_THREAT_RADIUS] > 0.0 and r < p[i, P_THREAT_RADIUS]:
             m[i, M_EXPOSURE_TIME] += dt
         m[i, M_MIN_AIRSPEED] = min(m[i, M_MIN_AIRSPEED], sig[i, R_AIRSPEED])
         m[i, M_MAX_AIRSPEED] = max(m[i, M_MAX_AIRSPEED], sig[i, R_AIRSPEED])
-        k2 = p[P_DECAY_RATE]
         den = tan_half0[i]
-        if on(F, "decay") and k2 > 0.0 and den > 0.0 and half[i] > HALF_TAN_FLOOR:
-            m[i, M_DECAY_RATIO] = max(m[i, M_DECAY_RATIO], half[i] * growth / den)
+        if on(F, "decay") and p[i, P_DECAY_RATE] > 0.0 and den > 0.0 and half[i] > HALF_TAN_FLOOR:
+            m[i, M_DECAY_RATIO] = max(m[i, M_DECAY_RATIO], half[i] * growth[i] / den)
         m[i, M_FINAL_DISTANCE_ERROR] = err
         if last or not _uav_active(F, p, i, t + dt):
             m[i, M_FINAL_COURSE_ERROR] = abs(sig[i, R_COURSE_ERROR])
@@ -458,12 +467,12 @@ def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, m):
 
 
 @nb.njit(cache=True, _nrt=False)
-def _count_crossings(F, prev_r, sig, p, m):
+def _count_crossings(F, prev_r, sig, p, alive, m):
     """Threat-zone entries and exits between two consecutive steps."""
-    rt = p[P_THREAT_RADIUS]
     for i in range(sig.shape[0]):
         r = sig[i, R_DISTANCE]
-        if on(F, "threat") and rt > 0.0:
+        rt = p[i, P_THREAT_RADIUS]
+        if rt > 0.0 and alive[i]:
             if prev_r[i] >= rt and r < rt:
                 m[i, M_ENTRIES] += 1.0
             elif prev_r[i] < rt and r >= rt:
@@ -478,31 +487,29 @@ def _sensor_buffers(n, rate_hz, latency_s, on):
     return np.full((n, cap), np.nan), np.zeros((n, cap, 2)), np.zeros((n, 2), dtype=np.int64)
 
 
-@nb.njit(cache=True)
-def _sense(p, state, t, gnss, track, windows, held, meas):
+@nb.njit(cache=True, _nrt=False)
+def _sense(p, state, t, gnss, track, windows, held, meas, truth, noise, none):
     """[sensors]: the laws' relative position = held GNSS fix of the UAV - held target track.
 
     The UAV's inertial position is x_r + x_t, the target's x_t (S_TGTX, S_TGTY); each channel
     is a `sample_and_hold` with its rate, latency and noise (draws seeded per run); target-track
     deliveries in the fault dropout window (`windows`) are lost. gnss, track: per channel the
-    ring buffers (stamps (N, cap), values (N, cap, 2), counters (N, 2)); held (2, N, 2).
+    ring buffers (stamps (N, cap), values (N, cap, 2), counters (N, 2)); held (2, N, 2);
+    truth, noise (2,) scratch; none (0, 2), no dropout window.
     """
-    truth = np.empty(2)
-    noise = np.empty(2)
-    none = np.zeros((0, 2))
     for i in range(state.shape[0]):
         for c in range(2):
-            noise[c] = np.random.normal() if p[P_GNSS_NOISE] > 0.0 else 0.0
+            noise[c] = np.random.normal() if p[i, P_GNSS_NOISE] > 0.0 else 0.0
         truth[0] = state[i, S_X] + state[i, S_TGTX]
         truth[1] = state[i, S_Y] + state[i, S_TGTY]
-        sample_and_hold(t, truth, noise, gnss[0][i], gnss[1][i], gnss[2][i], held[0, i],
-                        p[P_GNSS_RATE], p[P_GNSS_LATENCY], p[P_GNSS_NOISE], none)
+        sample_and_hold(t, truth, noise, gnss[0][i], gnss[1][i], gnss[2][i], held[i, 0],
+                        p[i, P_GNSS_RATE], p[i, P_GNSS_LATENCY], p[i, P_GNSS_NOISE], none)
         for c in range(2):
-            noise[c] = np.random.normal() if p[P_TRACK_NOISE] > 0.0 else 0.0
+            noise[c] = np.random.normal() if p[i, P_TRACK_NOISE] > 0.0 else 0.0
         truth[0] = state[i, S_TGTX]
         truth[1] = state[i, S_TGTY]
-        sample_and_hold(t, truth, noise, track[0][i], track[1][i], track[2][i], held[1, i],
-                        p[P_TRACK_RATE], p[P_TRACK_LATENCY], p[P_TRACK_NOISE], windows)
+        sample_and_hold(t, truth, noise, track[0][i], track[1][i], track[2][i], held[i, 1],
+                        p[i, P_TRACK_RATE], p[i, P_TRACK_LATENCY], p[i, P_TRACK_NOISE], windows)
         meas[i, 0] = held[0, i, 0] - held[1, i, 0]
         meas[i, 1] = held[0, i, 1] - held[1, i, 1]
 
@@ -512,53 +519,72 @@ def _draw_noise(F, p, t, noise):
     """Measurement noise of one step, seeded per run: N(0, sigma^2) per axis (burst: x gain)."""
     if not on(F, "noise"):
         return                  # sigma = 0 in every run: ``noise`` stays zero, nothing is drawn
-    sigma = p[P_POSITION_NOISE]
-    if p[P_NOISE_BURST_START] >= 0.0 and p[P_NOISE_BURST_START] <= t < p[P_NOISE_BURST_END]:
-        sigma *= p[P_NOISE_BURST_GAIN]
+    sigma = p[0, P_POSITION_NOISE]
+    start, end = p[0, P_NOISE_BURST_START], p[0, P_NOISE_BURST_END]
+    if start >= 0.0 and start <= t < end:
+        sigma *= p[0, P_NOISE_BURST_GAIN]
     for i in range(noise.shape[0]):
         noise[i, 0] = np.random.normal(0.0, sigma) if sigma > 0.0 else 0.0
         noise[i, 1] = np.random.normal(0.0, sigma) if sigma > 0.0 else 0.0
 
 
+#: A block's scratch arrays (rows n): the RK4 slopes and stage state, what the laws see and
+#: command, the step's signals, the metrics' running values, the true T and W per row, which
+#: lanes still run (and a stopped lane's state), and the sensors' scratch. ``tmp`` starts as
+#: the state: its components outside ``active`` are never integrated.
+_Work = namedtuple("_Work", "k1 k2 k3 k4 tmp meas noise cs v_cmd u_cmd sig prev_r tan_half0 half "
+                            "growth step_growth tx ty wx wy alive stopped truth draw none")
+
+
 @nb.njit(cache=True)
-def _simulate_run(law, F, state, p, lp, table, dist, seed, dt, n_steps, record_every, rec, m,
-                  fail):
-    """Integrate one run in place; returns its exit status (0 ok, 1 non-finite).
+def _simulate_block(law, F, state, params, law_params, tables, dists, seeds, b0, b1, dt, n_steps,
+                    record_every, rec, metrics, status, fail):
+    """Integrate one block in place: run b0 alone, its N UAVs as the rows, or with the "lanes"
+    feature the single-UAV runs b0 .. b1 - 1, one row each, in lockstep. Writes the final state,
+    metrics, records, status (0 ok, 1 non-finite) and failure (t, UAV) of its runs.
 
     F: the ``Features`` of the batch (simulation/features.py); a part it leaves out is not
-    compiled in.
+    compiled in. The world's changes (dists), the random draws and the step's sampling decisions
+    are those of run b0: a lane block has none of them (``lane_eligible``).
 
-    dist: (n_steps + 1, D_COUNT) per step the wind's change dW (simulation/wind.py) and the
+    dists[b]: (n_steps + 1, D_COUNT) per step the wind's change dW (simulation/wind.py) and the
     target velocity's change dV (simulation/target.py) [m/s], or (0, D_COUNT) for a constant
     wind and target: the true T of a step is T + dV - dW, the wind W + dW.
     """
-    n = state.shape[0]
-    np.random.seed(seed)
-    k1 = np.empty_like(state)
-    k2 = np.empty_like(state)
-    k3 = np.empty_like(state)
-    k4 = np.empty_like(state)
-    tmp = state.copy()          # columns outside ``active`` are never integrated: tmp keeps state's
-    meas = np.empty((n, 2))
-    noise = np.zeros((n, 2))
-    cs = np.empty((n, 2))
-    v_cmd = np.empty(n)
-    u_cmd = np.empty(n)
-    sig = np.empty((n, R_COUNT))
-    prev_r = np.empty(n)
-    tan_half0 = np.zeros(n)                        # |tan(chi_e0 / 2)|, Lemma 3.3
-    half = np.zeros(n)                             # |tan(chi_e / 2)| of the current step
-    dtx = 0.0
-    dty = 0.0
-    # State components with non-zero rates: the heading-rate lag and observer columns only when on.
-    roll = p[P_ACTUATOR] > 0.0 and p[P_ROLL_TIME_CONSTANT] > 0.0
-    speed_lag = p[P_AIRSPEED_TIME_CONSTANT] > 0.0
-    n_active = (5 + (1 if p[P_LAG] > 0.0 else 0) + (1 if roll else 0) + (1 if speed_lag else 0)
-                + (4 if p[P_OBSERVER] > 0.5 else 0))
-    active = np.empty(n_active, dtype=np.int64)
+    lanes = on(F, "lanes")
+    n = b1 - b0 if lanes else state.shape[1]
+    runs = np.empty(n, dtype=np.int64)          # row i is UAV uavs[i] of run runs[i]
+    uavs = np.empty(n, dtype=np.int64)
+    st = np.empty((n, S_COUNT))
+    p = np.empty((n, P_COUNT))
+    lp = np.empty((n, law_params.shape[1]))
+    m = np.empty((n, M_COUNT))
+    for i in range(n):
+        runs[i], uavs[i] = (b0 + i, 0) if lanes else (b0, i)
+        b, u = runs[i], uavs[i]
+        st[i] = state[b, u]
+        p[i] = params[b]
+        lp[i] = law_params[b]
+        m[i] = metrics[b, u]
+    np.random.seed(seeds[b0])
+    work = _Work(np.empty_like(st), np.empty_like(st), np.empty_like(st), np.empty_like(st),
+                 st.copy(), np.empty((n, 2)), np.zeros((n, 2)), np.empty((n, 2)), np.empty(n),
+                 np.empty(n), np.zeros((n, R_COUNT)), np.empty(n), np.zeros(n), np.zeros(n),
+                 np.ones(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n),
+                 np.ones(n, dtype=np.bool_), np.empty((n, S_COUNT)), np.empty(2), np.empty(2),
+                 np.zeros((0, 2)))
+    # State components with non-zero rates in some row: the lag, roll, airspeed and observer
+    # components only when on (a component with zero rates integrates to itself).
+    lag = roll = speed_lag = observer = False
+    for i in range(n):
+        lag = lag or p[i, P_LAG] > 0.0
+        roll = roll or (p[i, P_ACTUATOR] > 0.0 and p[i, P_ROLL_TIME_CONSTANT] > 0.0)
+        speed_lag = speed_lag or p[i, P_AIRSPEED_TIME_CONSTANT] > 0.0
+        observer = observer or p[i, P_OBSERVER] > 0.5
+    active = np.empty(5 + lag + roll + speed_lag + 4 * observer, dtype=np.int64)
     active[0], active[1], active[2], active[3], active[4] = S_X, S_Y, S_PSI, S_TGTX, S_TGTY
     n_on = 5
-    if p[P_LAG] > 0.0:
+    if lag:
         active[n_on] = S_PSI_RATE
         n_on += 1
     if roll:
@@ -567,95 +593,129 @@ def _simulate_run(law, F, state, p, lp, table, dist, seed, dt, n_steps, record_e
     if speed_lag:
         active[n_on] = S_AIRSPEED
         n_on += 1
-    if p[P_OBSERVER] > 0.5:
+    if observer:
         active[n_on:n_on + 4] = (S_XHAT, S_YHAT, S_PHIX, S_PHIY)
-    sensors = on(F, "sensors") and p[P_SENSORS] > 0.0
-    gnss = _sensor_buffers(n, p[P_GNSS_RATE], p[P_GNSS_LATENCY], sensors)
-    track = _sensor_buffers(n, p[P_TRACK_RATE], p[P_TRACK_LATENCY], sensors)
-    windows = np.empty((1 if p[P_DROPOUT_START] >= 0.0 else 0, 2))
+    # what follows is per run: run b0's (a lane block has none of it)
+    sensors = on(F, "sensors") and p[0, P_SENSORS] > 0.0
+    gnss = _sensor_buffers(n, p[0, P_GNSS_RATE], p[0, P_GNSS_LATENCY], sensors)
+    track = _sensor_buffers(n, p[0, P_TRACK_RATE], p[0, P_TRACK_LATENCY], sensors)
+    windows = np.empty((1 if p[0, P_DROPOUT_START] >= 0.0 else 0, 2))
     if windows.shape[0] > 0:
-        windows[0, 0], windows[0, 1] = p[P_DROPOUT_START], p[P_DROPOUT_END]
+        windows[0, 0], windows[0, 1] = p[0, P_DROPOUT_START], p[0, P_DROPOUT_END]
     held = np.empty((2, n, 2))                     # GNSS, target track: true values at t = 0
     for i in range(n):
-        held[1, i, 0], held[1, i, 1] = state[i, S_TGTX], state[i, S_TGTY]
-        held[0, i, 0] = state[i, S_X] + held[1, i, 0]
-        held[0, i, 1] = state[i, S_Y] + held[1, i, 1]
-    evasive = on(F, "evasive") and p[P_EVASIVE_RATE] > 0.0   # the target flees the nearest UAV
-    evx, evy = p[P_EVASIVE_VX], p[P_EVASIVE_VY]
+        held[1, i, 0], held[1, i, 1] = st[i, S_TGTX], st[i, S_TGTY]
+        held[0, i, 0] = st[i, S_X] + held[1, i, 0]
+        held[0, i, 1] = st[i, S_Y] + held[1, i, 1]
+    _advance(law, F, st, p, lp, m, runs, tables, dists[b0], work, active, sensors, gnss, track,
+             windows, held, b0, dt, n_steps, record_every, rec, uavs, status, fail)
+    for i in range(n):
+        state[runs[i], uavs[i]] = st[i] if work.alive[i] else work.stopped[i]
+        metrics[runs[i], uavs[i]] = m[i]
+
+
+@nb.njit(cache=True, _nrt=False)
+def _advance(law, F, st, p, lp, m, runs, tables, dist, work, active, sensors, gnss, track, windows,
+             held, b0, dt, n_steps, record_every, rec, uavs, status, fail):
+    """The step loop of a block (``_simulate_block``), without reference counting: every array
+    it touches is allocated by the caller."""
+    (k1, k2, k3, k4, tmp, meas, noise, cs, v_cmd, u_cmd, sig, prev_r, tan_half0, half, growth,
+     step_growth, tx, ty, wx, wy, alive, stopped, truth, draw, none) = work
+    lanes = on(F, "lanes")
+    n = st.shape[0]
+    for i in range(n):
+        step_growth[i] = math.exp(p[i, P_DECAY_RATE] * dt)
+    dtx = 0.0
+    dty = 0.0
+    evasive = on(F, "evasive") and p[0, P_EVASIVE_RATE] > 0.0   # the target flees the nearest UAV
+    evx, evy = p[0, P_EVASIVE_VX], p[0, P_EVASIVE_VY]
     nvx, nvy = evx, evy
-    hold_steps = int(p[P_HOLD_STEPS]) if on(F, "hold") else 0
-    unc_steps = max(int(p[P_UNCERTAINTY_STEPS]), 1)
+    hold_steps = int(p[0, P_HOLD_STEPS]) if on(F, "hold") else 0
+    unc_steps = max(int(p[0, P_UNCERTAINTY_STEPS]), 1)
     late = late_start(n_steps)
-    growth = 1.0                                   # exp(k2 t), Lemma 3.3
-    step_growth = math.exp(p[P_DECAY_RATE] * dt)
     i_rec = 0
     for step in range(n_steps + 1):
         t = step * dt
-        if on(F, "uncertainty") and p[P_VELOCITY_UNCERTAINTY] > 0.0 and step % unc_steps == 0:
-            a = p[P_VELOCITY_UNCERTAINTY]
+        if on(F, "uncertainty") and p[0, P_VELOCITY_UNCERTAINTY] > 0.0 and step % unc_steps == 0:
+            a = p[0, P_VELOCITY_UNCERTAINTY]
             dtx = np.random.uniform(-a, a)
             dty = np.random.uniform(-a, a)
-        tx = p[P_TX] + dtx
-        ty = p[P_TY] + dty
-        wx, wy = p[P_WIND_X], p[P_WIND_Y]
-        if on(F, "world") and dist.shape[0] > 0:
-            tx += dist[step, D_TARGET_X] - dist[step, D_WIND_X]
-            ty += dist[step, D_TARGET_Y] - dist[step, D_WIND_Y]
-            wx += dist[step, D_WIND_X]
-            wy += dist[step, D_WIND_Y]
         if evasive:
-            mvx, mvy, nvx, nvy = _evasive_target_step(F, state, p, t, evx, evy, dt)
-            tx += mvx - (p[P_TX] + p[P_WIND_X])    # its mean velocity over the step, as dV
-            ty += mvy - (p[P_TY] + p[P_WIND_Y])
+            mvx, mvy, nvx, nvy = _evasive_target_step(F, st, p, t, evx, evy, dt)
+        varying = on(F, "uncertainty") or on(F, "world") or on(F, "evasive")
+        for i in range(n if varying or step == 0 else 0):   # else constant over the run
+            tx[i] = p[i, P_TX] + dtx
+            ty[i] = p[i, P_TY] + dty
+            wx[i], wy[i] = p[i, P_WIND_X], p[i, P_WIND_Y]
+            if on(F, "world") and dist.shape[0] > 0:
+                tx[i] += dist[step, D_TARGET_X] - dist[step, D_WIND_X]
+                ty[i] += dist[step, D_TARGET_Y] - dist[step, D_WIND_Y]
+                wx[i] += dist[step, D_WIND_X]
+                wy[i] += dist[step, D_WIND_Y]
+            if evasive:
+                tx[i] += mvx - (p[i, P_TX] + p[i, P_WIND_X])   # its mean velocity over the step
+                ty[i] += mvy - (p[i, P_TY] + p[i, P_WIND_Y])
         sample = hold_steps == 0 or step % hold_steps == 0
-        dropped = (on(F, "dropout") and p[P_DROPOUT_START] >= 0.0
-                   and p[P_DROPOUT_START] <= t < p[P_DROPOUT_END])
+        dropped = (on(F, "dropout") and p[0, P_DROPOUT_START] >= 0.0
+                   and p[0, P_DROPOUT_START] <= t < p[0, P_DROPOUT_END])
         if sensors:
-            _sense(p, state, t, gnss, track, windows, held, meas)
+            _sense(p, st, t, gnss, track, windows, held, meas, truth, draw, none)
         elif sample and not dropped:
             _draw_noise(F, p, t, noise)
             for i in range(n):
-                meas[i, 0] = state[i, S_X] + noise[i, 0]
-                meas[i, 1] = state[i, S_Y] + noise[i, 1]
-        _heading_directions(state, cs)
-        if sample:
-            _commands(F, state, meas, cs, p, table, t, law, lp, v_cmd, u_cmd)
+                meas[i, 0] = st[i, S_X] + noise[i, 0]
+                meas[i, 1] = st[i, S_Y] + noise[i, 1]
+        _closed_loop(F, st, meas, noise, cs, p, tables, runs, t, tx, ty, wx, wy, False, sample, law,
+                     lp, v_cmd, u_cmd, k1)
         last = step == n_steps - 1
-        _record(F, state, meas, cs, v_cmd, u_cmd, p, table, t, t + dt, tx, ty, wx, wy,
+        _record(F, st, meas, cs, v_cmd, u_cmd, p, tables, runs, t, t + dt, tx, ty, wx, wy,
                 record_every > 0 or step == 0, last, half, sig)
         if step == 0:
             for i in range(n):
                 prev_r[i] = sig[i, R_DISTANCE]
                 # the ratio's denominator: 0 (metric off) when the wrapped chi_e0 is 0
                 tan_half0[i] = half[i] if sig[i, R_COURSE_ERROR] != 0.0 else 0.0
-        _count_crossings(F, prev_r, sig, p, m)
+        if on(F, "threat"):
+            _count_crossings(F, prev_r, sig, p, alive, m)
         if step < n_steps:
-            _update_metrics(F, sig, half, p, t, dt, step >= late, last, tan_half0, growth, m)
-            growth *= step_growth
+            _update_metrics(F, sig, half, p, t, dt, step >= late, last, tan_half0, growth, alive, m)
+            for i in range(n if on(F, "decay") else 0):
+                growth[i] *= step_growth[i]
         if record_every > 0 and step % record_every == 0 and i_rec < rec.shape[0]:
-            rec[i_rec] = sig
+            for i in range(n):
+                for k in range(R_COUNT if alive[i] else 0):
+                    rec[i_rec, runs[i], uavs[i], k] = sig[i, k]
             i_rec += 1
         if step == n_steps:
             break
         # Between samples (hold) the laws and the measurement stay as they are; without hold,
         # every stage re-measures (noise of this step) and re-evaluates the laws.
         hold = hold_steps > 0 or dropped or sensors
-        _rates(F, state, meas, cs, v_cmd, u_cmd, p, t, tx, ty, wx, wy, k1)   # laws evaluated above
-        rk4_stage(state, k1, 0.5 * dt, tmp, active)
-        _closed_loop(F, tmp, meas, noise, cs, p, table, t + 0.5 * dt, tx, ty, wx, wy, hold, law,
-                     lp, v_cmd, u_cmd, k2)
-        rk4_stage(state, k2, 0.5 * dt, tmp, active)
-        _closed_loop(F, tmp, meas, noise, cs, p, table, t + 0.5 * dt, tx, ty, wx, wy, hold, law,
-                     lp, v_cmd, u_cmd, k3)
-        rk4_stage(state, k3, dt, tmp, active)
-        _closed_loop(F, tmp, meas, noise, cs, p, table, t + dt, tx, ty, wx, wy, hold, law, lp,
-                     v_cmd, u_cmd, k4)
-        rk4_update(state, k1, k2, k3, k4, dt, active)
+        rk4_stage(st, k1, 0.5 * dt, tmp, active)
+        _closed_loop(F, tmp, meas, noise, cs, p, tables, runs, t + 0.5 * dt, tx, ty, wx, wy,
+                     not hold, not hold, law, lp, v_cmd, u_cmd, k2)
+        rk4_stage(st, k2, 0.5 * dt, tmp, active)
+        _closed_loop(F, tmp, meas, noise, cs, p, tables, runs, t + 0.5 * dt, tx, ty, wx, wy,
+                     not hold, not hold, law, lp, v_cmd, u_cmd, k3)
+        rk4_stage(st, k3, dt, tmp, active)
+        _closed_loop(F, tmp, meas, noise, cs, p, tables, runs, t + dt, tx, ty, wx, wy, not hold,
+                     not hold, law, lp, v_cmd, u_cmd, k4)
+        rk4_update(st, k1, k2, k3, k4, dt, active)
         if evasive:
             evx, evy = nvx, nvy
-        if not all_finite(state):
-            return report_nonfinite(state, t + dt, fail)
-    return 0
+        if all_finite(st):
+            continue
+        if not lanes:                  # the run stops at its first non-finite state
+            status[b0] = report_nonfinite(st, t + dt, fail[b0])
+            break
+        for i in range(n):             # a lane block: the lane's run stops, the others go on
+            if alive[i] and not all_finite(st[i:i + 1]):
+                alive[i] = False
+                for c in range(S_COUNT):
+                    stopped[i, c] = st[i, c]
+                status[runs[i]], fail[runs[i], 0], fail[runs[i], 1] = 1, t + dt, 0
+        if not alive.any():
+            break
 
 
 # Compiled (and cached) once per heading law and set of features: ``law`` is a ``HeadingLaw``,
@@ -664,19 +724,22 @@ def _simulate_run(law, F, state, p, lp, table, dist, seed, dt, n_steps, record_e
 @nb.njit(cache=True, parallel=True)
 def simulate_tracking_batch(law, features, state, params, law_params, tables, dists, seeds, dt,
                             n_steps, record_every, rec, metrics, status, fail):
-    """Integrate B independent runs in parallel, in place.
+    """Integrate B independent runs in parallel, in place: blocks of LANES single-UAV runs in
+    lockstep with the "lanes" feature, else one run per block.
 
     law: the ``HeadingLaw``; law_params (B, K) its parameter rows; features: the parts of the
     closed loop some run uses (``batch_features``);
     state (B, N, S_COUNT) initial -> final; params (B, P_COUNT); tables (B, n_table);
     dists (B, n_steps + 1, D_COUNT) wind and target changes, or (B, 0, D_COUNT);
     seeds (B,) int64; rec (T_rec, B, N, R_COUNT); metrics (B, N, M_COUNT), initialised by the
-    caller; status (B,) int64; fail (B, 2): time [s] and UAV of a non-finite state.
+    caller; status (B,) int64, 0 on entry; fail (B, 2): time [s] and UAV of a non-finite state.
     """
-    for b in nb.prange(state.shape[0]):
-        status[b] = _simulate_run(law, features, state[b], params[b], law_params[b], tables[b],
-                                  dists[b], seeds[b], dt, n_steps, record_every, rec[:, b], metrics[b],
-                                  fail[b])
+    width = LANES if on(features, "lanes") else 1
+    n_runs = state.shape[0]
+    for k in nb.prange((n_runs + width - 1) // width):
+        _simulate_block(law, features, state, params, law_params, tables, dists, seeds, k * width,
+                        min((k + 1) * width, n_runs), dt, n_steps, record_every, rec, metrics,
+                        status, fail)
 
 
 # --- Python driver ---------------------------------------------------------------------------
@@ -829,13 +892,15 @@ def _world_changes(configs, params, seeds, dt, n_steps):
 #: The optional parts of the closed loop, compiled in by group: a group is in when some run of
 #: the batch uses one of its parts (a few compilations per law, not one per combination).
 PART_GROUPS = (("decay",), ("observer", "stale"),
-               ("noise", "uncertainty", "dropout", "hold", "loss"), ("temporal", "separation", "threat"), ("lag", "actuator", "airspeed_lag"),
+               ("noise", "uncertainty", "dropout", "hold", "loss"),
+               ("temporal", "separation", "threat"), ("lag", "actuator", "airspeed_lag"),
                ("world", "sensors", "evasive"))
 
 
-def batch_features(params, dists):
+def batch_features(params, dists, n_uavs):
     """The ``Features`` of a batch: the groups of optional parts (``PART_GROUPS``) that some
-    run of ``params`` (B, P_COUNT) uses, "world" when ``dists`` holds per-step changes."""
+    run of ``params`` (B, P_COUNT) uses, "world" when ``dists`` holds per-step changes, and
+    "lanes" when its runs can advance in lockstep (``lane_eligible``)."""
     p = params
     used = {
         "observer": p[:, P_OBSERVER] > 0.5, "lag": p[:, P_LAG] > 0.0,
@@ -849,8 +914,18 @@ def batch_features(params, dists):
         "evasive": p[:, P_EVASIVE_RATE] > 0.0,
     }
     used["world"] = np.array([dists.shape[1] > 0])
-    return Features(name for group in PART_GROUPS if any(used[n].any() for n in group)
-                    for name in group)
+    names = [name for group in PART_GROUPS if any(used[n].any() for n in group) for name in group]
+    if lane_eligible(names, n_uavs):
+        names.append("lanes")
+    return Features(names)
+
+
+def lane_eligible(names, n_uavs):
+    """True when runs of a batch can advance in lockstep, LANES per thread: one UAV per run (a
+    run's rows are its UAVs otherwise), no random draws inside the kernel and no per-run decision
+    of a step (noise, uncertainty, faults, hold: the noise group) and no per-run world series
+    (the world group)."""
+    return n_uavs == 1 and not set(names) & set(PART_GROUPS[2] + PART_GROUPS[5])
 
 
 def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, configs=None):
@@ -913,8 +988,9 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, 
     metrics[:, :, M_LAST_OUTSIDE] = -1.0
     status = np.zeros(n_runs, dtype=np.int64)
     fail = np.full((n_runs, 2), np.nan)
-    simulate_tracking_batch(law, batch_features(params, dists), state, params, np.ascontiguousarray(law_params), tables,
-                            dists, np.ascontiguousarray(seeds, dtype=np.int64), config.dt, n_steps,
+    simulate_tracking_batch(law, batch_features(params, dists, n_uav), state, params,
+                            np.ascontiguousarray(law_params), tables, dists,
+                            np.ascontiguousarray(seeds, dtype=np.int64), config.dt, n_steps,
                             every if record else 0, rec, metrics, status, fail)
     signals = {name: Signal(name, unit, rec[:, :, :, idx], desc)
                for name, (idx, unit, desc) in SIGNALS.items()}
