@@ -103,7 +103,9 @@ def test_multi_uav_campaign_and_nonfinite_uav_named(tmp_path):
     assert rows[1]["status"] == "non-finite state" and rows[1]["fail_uav"] == "2"
 
 
-CAMPAIGN = ["ch3.s2", "--batch-size", "1", "--set", "duration=150.0"]
+# 150 000 steps a batch (~50 ms): the 40 batches must outlast the poll below by far (at 150 s
+# they all ended before the signal arrived once the engine ran runs in lockstep)
+CAMPAIGN = ["ch3.s2", "--batch-size", "1", "--set", "duration=1500.0"]
 N_SIGINT = 40
 
 
@@ -142,7 +144,7 @@ def test_sigint_leaves_complete_parts_and_resume_matches(tmp_path):
     assert {p.name: p.stat().st_mtime_ns for p in parts} == mtimes   # finished batches skipped
     assert len(list((out / "parts").glob("batch_*.csv"))) == N_SIGINT
     ref = tmp_path / "ref"
-    run_campaign(load_scenario("ch3.s2", ["duration=150.0"]), init, ref, batch_size=16,
+    run_campaign(load_scenario("ch3.s2", ["duration=1500.0"]), init, ref, batch_size=16,
                  log=lambda m: None)
     assert (out / "runs.csv").read_bytes() == (ref / "runs.csv").read_bytes()
     assert _leftovers(out) == []
