@@ -103,10 +103,15 @@ def test_multi_uav_campaign_and_nonfinite_uav_named(tmp_path):
     assert rows[1]["status"] == "non-finite state" and rows[1]["fail_uav"] == "2"
 
 
-# 150 000 steps a batch (~50 ms): the 40 batches must outlast the poll below by far (at 150 s
-# they all ended before the signal arrived once the engine ran runs in lockstep)
+# 150 000 steps a batch (~50 ms): the 40 batches must outlast the poll below by far
 CAMPAIGN = ["ch3.s2", "--batch-size", "1", "--set", "duration=1500.0"]
 N_SIGINT = 40
+
+
+def _default_sigint():
+    # a job started with & by a non-interactive shell inherits SIGINT ignored (POSIX), and then
+    # Python installs no KeyboardInterrupt handler: give the campaign the default disposition
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def test_sigint_leaves_complete_parts_and_resume_matches(tmp_path):
@@ -117,7 +122,8 @@ def test_sigint_leaves_complete_parts_and_resume_matches(tmp_path):
     out = tmp_path / "o"
     cmd = [sys.executable, "-m", "standoff.cli", "mc", CAMPAIGN[0], "--initial", str(init),
            "--out", str(out), *CAMPAIGN[1:]]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_default_sigint)
     deadline = time.monotonic() + 120.0
     while time.monotonic() < deadline and proc.poll() is None:
         if len(list((out / "parts").glob("batch_*.csv"))) >= 3:
