@@ -382,7 +382,6 @@ def _record(F, state, meas, cs, v_cmd, u_cmd, p, tables, runs, t, t_next, ttrue_
         out[i, R_HEADING_RATE] = u
         out[i, R_AIRSPEED] = v
         out[i, R_DISTANCE] = math.hypot(x, y)
-        tx, ty = _assumed_velocity(F, p, state, i)
         vx, vy = relative_velocity(v, cs[i, 0], cs[i, 1], ttrue_x[i], ttrue_y[i])
         if full or last or not _uav_active(F, p, i, t_next):
             out[i, R_COURSE_ERROR] = course_error_and_rate(x, y, vx, vy, rd)[0]
@@ -397,6 +396,7 @@ def _record(F, state, meas, cs, v_cmd, u_cmd, p, tables, runs, t, t_next, ttrue_
         out[i, R_TEMPORAL_PHASE] = temporal_phase(theta, table) if table.shape[0] > 1 else theta
         if not full:
             continue
+        tx, ty = _assumed_velocity(F, p, state, i)
         psi = wrap_to_pi(state[i, S_PSI])
         out[i, R_X] = x
         out[i, R_Y] = y
@@ -632,6 +632,7 @@ def _advance(law, F, st, p, lp, m, runs, tables, dist, work, active, sensors, gn
     nvx, nvy = evx, evy
     hold_steps = int(p[0, P_HOLD_STEPS]) if on(F, "hold") else 0
     unc_steps = max(int(p[0, P_UNCERTAINTY_STEPS]), 1)
+    varying = on(F, "uncertainty") or on(F, "world") or on(F, "evasive")   # T, W change per step
     late = late_start(n_steps)
     i_rec = 0
     for step in range(n_steps + 1):
@@ -642,7 +643,6 @@ def _advance(law, F, st, p, lp, m, runs, tables, dist, work, active, sensors, gn
             dty = np.random.uniform(-a, a)
         if evasive:
             mvx, mvy, nvx, nvy = _evasive_target_step(F, st, p, t, evx, evy, dt)
-        varying = on(F, "uncertainty") or on(F, "world") or on(F, "evasive")
         for i in range(n if varying or step == 0 else 0):   # else constant over the run
             tx[i] = p[i, P_TX] + dtx
             ty[i] = p[i, P_TY] + dty
@@ -891,10 +891,11 @@ def _world_changes(configs, params, seeds, dt, n_steps):
 
 #: The optional parts of the closed loop, compiled in by group: a group is in when some run of
 #: the batch uses one of its parts (a few compilations per law, not one per combination).
-PART_GROUPS = (("decay",), ("observer", "stale"),
-               ("noise", "uncertainty", "dropout", "hold", "loss"),
+_NOISE_PARTS = ("noise", "uncertainty", "dropout", "hold", "loss")
+_WORLD_PARTS = ("world", "sensors", "evasive")
+PART_GROUPS = (("decay",), ("observer", "stale"), _NOISE_PARTS,
                ("temporal", "separation", "threat"), ("lag", "actuator", "airspeed_lag"),
-               ("world", "sensors", "evasive"))
+               _WORLD_PARTS)
 
 
 def batch_features(params, dists, n_uavs):
@@ -925,7 +926,7 @@ def lane_eligible(names, n_uavs):
     run's rows are its UAVs otherwise), no random draws inside the kernel and no per-run decision
     of a step (noise, uncertainty, faults, hold: the noise group) and no per-run world series
     (the world group)."""
-    return n_uavs == 1 and not set(names) & set(PART_GROUPS[2] + PART_GROUPS[5])
+    return n_uavs == 1 and not set(names) & set(_NOISE_PARTS + _WORLD_PARTS)
 
 
 def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, configs=None):
