@@ -9,6 +9,7 @@ See docs/conventions.md for array shapes, units and frames.
 
 import hashlib
 import os
+import sys
 from pathlib import Path
 
 __version__ = "0.1.0"
@@ -32,10 +33,9 @@ def _kernel_cache_dir():
 
 _CACHE = _kernel_cache_dir()
 if _CACHE is not None:
-    os.environ["NUMBA_CACHE_DIR"] = _CACHE
-    import numba  # noqa: E402  (already imported elsewhere: set its config too)
-
-    numba.config.CACHE_DIR = _CACHE
+    os.environ["NUMBA_CACHE_DIR"] = _CACHE     # read by Numba on import (not imported here:
+    if "numba" in sys.modules:                 # a command starts light); imported before us,
+        sys.modules["numba"].config.CACHE_DIR = _CACHE     # it needs its config set too
 
 
 #: The public API, loaded on first use (``import standoff`` stays light):

@@ -26,6 +26,7 @@ on disk under that key (a changed law file is a new key): a user's law from outs
 runs at the cost of a built-in one, after one compilation on its first run.
 """
 
+import functools
 import hashlib
 import inspect
 from collections import namedtuple
@@ -132,18 +133,24 @@ class HeadingLaw:
         shape = arrays[0].shape
         obs = np.ascontiguousarray(np.stack([a.ravel() for a in arrays], axis=1))
         out = np.empty(obs.shape[0])
-        _evaluate_rows(self.command, obs, prm, out)
+        _rows_kernel()(self.command, obs, prm, out)
         return out.reshape(shape)
 
 
-@nb.njit(types.void(COMMAND_TYPE, types.float64[:, ::1], types.float64[::1], types.float64[::1]),
-         cache=True)
 def _evaluate_rows(command, obs, prm, out):
     """out[i] = command(Observation(*obs[i]), prm): one call per row."""
     for i in range(obs.shape[0]):
         o = obs[i]
         out[i] = command(Observation(o[0], o[1], o[2], o[3], o[4], o[5], o[6], o[7], o[8], o[9],
                                      o[10], o[11]), prm)
+
+
+@functools.cache
+def _rows_kernel():
+    """``_evaluate_rows`` compiled for any law (COMMAND_TYPE), on first use: loading it at
+    import would cost every command ~0.1 s."""
+    return nb.njit(types.void(COMMAND_TYPE, types.float64[:, ::1], types.float64[::1],
+                              types.float64[::1]), cache=True)(_evaluate_rows)
 
 
 # --- the law as a compile-time value of the engine -------------------------------------------

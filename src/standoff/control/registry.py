@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import InputError
 from . import bang_bang, gvf, heading_rate, l1, lvf, npfg
-from .law import OBSERVATION_FIELDS, HeadingLaw, _evaluate_rows
+from .law import OBSERVATION_FIELDS, HeadingLaw, _rows_kernel
 
 #: Built-in heading laws by name. Adding a law: its module defines ``LAW``; one line here.
 HEADING_LAWS = {law.name: law for law in (
@@ -100,7 +100,7 @@ def _check_callable(spec, law):
     obs = np.ones((1, len(OBSERVATION_FIELDS)))
     out = np.empty(1)
     try:
-        _evaluate_rows(law.command, obs, law.params().row(), out)
+        _rows_kernel()(law.command, obs, law.params().row(), out)
     except Exception as err:
         first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
         raise LawError(f"'{spec}': {law.name}.command does not fit the interface "

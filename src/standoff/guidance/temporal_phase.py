@@ -22,7 +22,6 @@ import math
 
 import numba as nb
 import numpy as np
-from scipy import integrate
 
 from ..models.kinematics import relative_speed
 from ..numerics import gufunc_twin, ufunc_twin, wrap_to_pi
@@ -110,6 +109,8 @@ def orbit_period(standoff_radius, airspeed, tx, ty):
     Raises ``ValueError`` unless r_d > 0 and v > |T| (for v -> |T|, v_rd -> 0 at the
     down-wind point and T_tau -> infinity).
     """
+    from scipy import integrate     # here, not at import: scipy.integrate costs ~0.1 s to load
+
     r_d, v = float(standoff_radius), float(airspeed)
     _check_orbit_args(r_d, v, tx, ty)
     value, _ = integrate.quad(lambda th: r_d / orbit_relative_speed(th, v, tx, ty),

@@ -1,5 +1,5 @@
-"""Report layer: figures, output files, the HTML/Markdown report."""
+"""Report layer: figures, output files, the HTML/Markdown report.
 
-from . import seeking_figures  # noqa: E402,F401  registers the chapter-6 plot kinds
-from . import fdm_figures  # noqa: E402,F401  registers the 6-DOF (fdm) plot kinds
-from . import fdm_section  # noqa: E402,F401  registers the "6-DOF" section of standoff reproduce
+Import-light: Matplotlib loads with ``report.figures`` (which also registers the ch. 6 and 6-DOF
+plot kinds), not with the package, so ``standoff mc`` and ``standoff verify`` start without it.
+"""

@@ -222,3 +222,8 @@ def render(figure, scenario, result, path, run=0):
 def figure_filename(figure):
     """PNG file name of a figure: fig3_5.png."""
     return "fig" + figure.id.replace(".", "_").replace("*", "x") + ".png"
+
+
+# The plot kinds defined outside this module register themselves on import (they import
+# ``plot_kind`` from here, so they come last).
+from . import fdm_figures, seeking_figures  # noqa: E402,F401

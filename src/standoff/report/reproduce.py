@@ -134,3 +134,8 @@ def _html_page(body):
            "0.5%}figure img{width:100%}figcaption{font-size:85%}.warn{color:#a60}")
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>standoff report</title>"
             f"<style>{css}</style></head><body>{body}</body></html>\n")
+
+
+# The 6-DOF section registers itself first, whenever the report is built (it imports
+# ``add_section`` from here, so it comes last).
+from . import fdm_section  # noqa: E402,F401
