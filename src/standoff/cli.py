@@ -9,7 +9,9 @@ when a proven claim did not hold in every case (see ``verify.cli``).
 
 import argparse
 import os
+import signal
 import sys
+import threading
 import warnings
 from pathlib import Path
 
@@ -271,12 +273,48 @@ def build_parser():
     return p
 
 
+#: Where a KeyboardInterrupt must not be raised: in a module being imported (an extension
+#: module interrupted in its init stays broken: "ImportError: initialization failed") and in
+#: llvmlite's callbacks from Numba's compiler (an exception in a ctypes callback is printed
+#: and swallowed). Ctrl-C there is sent again INTERRUPT_RETRY_S later.
+_NO_INTERRUPT_FILES = ("<frozen importlib._bootstrap", "/llvmlite/binding/")
+INTERRUPT_RETRY_S = 0.05
+_retries = []
+
+
+def _on_sigint(signum, frame):
+    while frame is not None:
+        name = frame.f_code.co_filename
+        if name.startswith(_NO_INTERRUPT_FILES[0]) or _NO_INTERRUPT_FILES[1] in name:
+            retry = threading.Timer(INTERRUPT_RETRY_S, os.kill, (os.getpid(), signum))
+            retry.daemon = True
+            retry.start()
+            _retries.append(retry)
+            return
+        frame = frame.f_back
+    raise KeyboardInterrupt
+
+
 def main(argv=None):
     """Entry point of the ``standoff`` command; returns the exit code (see the module docstring).
 
     Only ``InputError`` (validated user input) becomes exit 2 with one line per problem; any
-    other exception propagates with its traceback (exit 1).
+    other exception propagates with its traceback (exit 1). Ctrl-C is exit 130, never a
+    traceback (``_on_sigint``; an ignored SIGINT stays ignored).
     """
+    own = signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    if own:
+        signal.signal(signal.SIGINT, _on_sigint)
+    try:
+        return _main(argv)
+    finally:
+        if own:
+            while _retries:                 # the command ended before a deferred Ctrl-C
+                _retries.pop().cancel()
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+def _main(argv):
     try:
         try:
             args = build_parser().parse_args(argv)

@@ -10,10 +10,11 @@ import sys
 import time
 
 import pytest
+from _signals import default_sigint
 
 import standoff.scenarios.runner as runner
 from standoff import errors
-from standoff.cli import build_parser, main
+from standoff.cli import _on_sigint, _retries, build_parser, main
 
 ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
 
@@ -77,11 +78,32 @@ def test_every_subcommand_is_there():
                                 "fly"}
 
 
+class _Frame:
+    def __init__(self, filename, back=None):
+        self.f_code, self.f_back = type("Code", (), {"co_filename": filename}), back
+
+
+@pytest.mark.parametrize("where", ["<frozen importlib._bootstrap>",
+                                   "/x/site-packages/llvmlite/binding/executionengine.py"])
+def test_ctrl_c_inside_an_import_or_a_compiler_callback_is_sent_again_later(where):
+    # deep in the stack, under a frame of ours: deferred, not raised
+    assert _on_sigint(signal.SIGINT, _Frame("/x/numpy/core.py", _Frame(where))) is None
+    assert len(_retries) == 1
+    _retries.pop().cancel()
+
+
+def test_ctrl_c_elsewhere_is_a_keyboard_interrupt():
+    with pytest.raises(KeyboardInterrupt):
+        _on_sigint(signal.SIGINT, _Frame("/x/standoff/cli.py", _Frame("/x/numba/core/compiler.py")))
+    assert not _retries
+
+
 @pytest.mark.parametrize("delay", [0.5, 1.0, 2.0])
 def test_sigint_during_start_up_exits_130_without_traceback(delay):
     # SIGINT while the command imports and validates (a long mc would be interrupted later)
     proc = subprocess.Popen([sys.executable, "-m", "standoff.cli", "check", "ch3.s1", "ch6.s1"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV,
+                            preexec_fn=default_sigint)
     time.sleep(delay)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)

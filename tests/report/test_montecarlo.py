@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 import pytest
+from _signals import default_sigint
 
 from standoff.cli import main
 from standoff.report.montecarlo import run_campaign
@@ -108,12 +109,6 @@ CAMPAIGN = ["ch3.s2", "--batch-size", "1", "--set", "duration=1500.0"]
 N_SIGINT = 40
 
 
-def _default_sigint():
-    # a job started with & by a non-interactive shell inherits SIGINT ignored (POSIX), and then
-    # Python installs no KeyboardInterrupt handler: give the campaign the default disposition
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 def test_sigint_leaves_complete_parts_and_resume_matches(tmp_path):
     # GIVEN a 40-batch campaign in a subprocess, WHEN SIGINT arrives after a few batches,
     # THEN it exits 130 leaving only complete part files (no .tmp-*, no runs.csv);
@@ -123,7 +118,7 @@ def test_sigint_leaves_complete_parts_and_resume_matches(tmp_path):
     cmd = [sys.executable, "-m", "standoff.cli", "mc", CAMPAIGN[0], "--initial", str(init),
            "--out", str(out), *CAMPAIGN[1:]]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=_default_sigint)
+                            preexec_fn=default_sigint)
     deadline = time.monotonic() + 120.0
     while time.monotonic() < deadline and proc.poll() is None:
         if len(list((out / "parts").glob("batch_*.csv"))) >= 3:
