@@ -2,6 +2,7 @@
 result must not depend on which parts its batch compiled in."""
 
 import numpy as np
+import pytest
 
 from standoff.scenarios.registry import load_scenario
 from standoff.simulation import tracking as tk
@@ -81,3 +82,16 @@ def test_recorded_lane_runs_equal_single_runs():
         one = tk.simulate_tracking(sc, poses=poses[b:b + 1])
         for name, sig in one.signals.items():
             assert np.array_equal(sig.values[:, 0], batch.signals[name].values[:, b]), name
+
+
+@pytest.mark.parametrize("threads", [1, 2, 3, 8])
+def test_lane_blocks_hold_at_most_lanes_rows_and_keep_every_thread_busy(threads):
+    assert tk.lane_blocks(0, threads) == 0
+    for n in range(1, 300):
+        blocks = tk.lane_blocks(n, threads)
+        sizes = np.diff([k * n // blocks for k in range(blocks + 1)])
+        assert sizes.sum() == n and sizes.min() >= 1 and sizes.max() <= tk.LANES
+        assert sizes.max() - sizes.min() <= 1                       # rows spread evenly
+        if n >= threads:                                            # every thread has blocks,
+            assert blocks % threads == 0                            # as many each
+    assert tk.lane_blocks(23, 2) == 2                               # 12 + 11, not 16 + 7

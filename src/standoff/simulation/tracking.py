@@ -718,6 +718,18 @@ def _advance(law, F, st, p, lp, m, runs, tables, dist, work, active, sensors, gn
             break
 
 
+@nb.njit(cache=True)
+def lane_blocks(n_runs, threads):
+    """Number B of lane blocks for ``n_runs`` runs; block k holds runs k n / B to
+    (k + 1) n / B - 1, at most LANES. B is a multiple of ``threads`` (one run each if there are
+    no more runs), so the threads share the rows evenly: 23 runs on 2 threads are 12 + 11, not
+    16 + 7 (a block costs in proportion to its rows)."""
+    if n_runs <= threads:
+        return n_runs
+    blocks = (n_runs + LANES - 1) // LANES
+    return (blocks + threads - 1) // threads * threads
+
+
 # Compiled (and cached) once per heading law and set of features: ``law`` is a ``HeadingLaw``,
 # whose Numba type names the law, and ``call_command`` inlines its command (control.law);
 # ``features`` a ``Features`` (simulation/features.py).
@@ -734,12 +746,12 @@ def simulate_tracking_batch(law, features, state, params, law_params, tables, di
     seeds (B,) int64; rec (T_rec, B, N, R_COUNT); metrics (B, N, M_COUNT), initialised by the
     caller; status (B,) int64, 0 on entry; fail (B, 2): time [s] and UAV of a non-finite state.
     """
-    width = LANES if on(features, "lanes") else 1
     n_runs = state.shape[0]
-    for k in nb.prange((n_runs + width - 1) // width):
-        _simulate_block(law, features, state, params, law_params, tables, dists, seeds, k * width,
-                        min((k + 1) * width, n_runs), dt, n_steps, record_every, rec, metrics,
-                        status, fail)
+    blocks = lane_blocks(n_runs, nb.get_num_threads()) if on(features, "lanes") else n_runs
+    for k in nb.prange(blocks):
+        _simulate_block(law, features, state, params, law_params, tables, dists, seeds,
+                        k * n_runs // blocks, (k + 1) * n_runs // blocks, dt, n_steps,
+                        record_every, rec, metrics, status, fail)
 
 
 # --- Python driver ---------------------------------------------------------------------------
