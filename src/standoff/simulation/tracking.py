@@ -718,7 +718,6 @@ def _advance(law, F, st, p, lp, m, runs, tables, dist, work, active, sensors, gn
             break
 
 
-@nb.njit(cache=True)
 def lane_blocks(n_runs, threads):
     """Number B of lane blocks for ``n_runs`` runs; block k holds runs k n / B to
     (k + 1) n / B - 1, at most LANES. B is a multiple of ``threads`` (one run each if there are
@@ -734,20 +733,19 @@ def lane_blocks(n_runs, threads):
 # whose Numba type names the law, and ``call_command`` inlines its command (control.law);
 # ``features`` a ``Features`` (simulation/features.py).
 @nb.njit(cache=True, parallel=True)
-def simulate_tracking_batch(law, features, state, params, law_params, tables, dists, seeds, dt,
-                            n_steps, record_every, rec, metrics, status, fail):
+def simulate_tracking_batch(law, features, blocks, state, params, law_params, tables, dists,
+                            seeds, dt, n_steps, record_every, rec, metrics, status, fail):
     """Integrate B independent runs in parallel, in place: blocks of LANES single-UAV runs in
     lockstep with the "lanes" feature, else one run per block.
 
     law: the ``HeadingLaw``; law_params (B, K) its parameter rows; features: the parts of the
-    closed loop some run uses (``batch_features``);
+    closed loop some run uses (``batch_features``); blocks: ``lane_blocks`` with "lanes", else B;
     state (B, N, S_COUNT) initial -> final; params (B, P_COUNT); tables (B, n_table);
     dists (B, n_steps + 1, D_COUNT) wind and target changes, or (B, 0, D_COUNT);
     seeds (B,) int64; rec (T_rec, B, N, R_COUNT); metrics (B, N, M_COUNT), initialised by the
     caller; status (B,) int64, 0 on entry; fail (B, 2): time [s] and UAV of a non-finite state.
     """
     n_runs = state.shape[0]
-    blocks = lane_blocks(n_runs, nb.get_num_threads()) if on(features, "lanes") else n_runs
     for k in nb.prange(blocks):
         _simulate_block(law, features, state, params, law_params, tables, dists, seeds,
                         k * n_runs // blocks, (k + 1) * n_runs // blocks, dt, n_steps,
@@ -1001,7 +999,10 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, 
     metrics[:, :, M_LAST_OUTSIDE] = -1.0
     status = np.zeros(n_runs, dtype=np.int64)
     fail = np.full((n_runs, 2), np.nan)
-    simulate_tracking_batch(law, batch_features(params, dists, n_uav), state, params,
+    features = batch_features(params, dists, n_uav)
+    blocks = (lane_blocks(n_runs, nb.get_num_threads()) if "lanes" in features.names
+              else n_runs)
+    simulate_tracking_batch(law, features, blocks, state, params,
                             np.ascontiguousarray(law_params), tables, dists,
                             np.ascontiguousarray(seeds, dtype=np.int64), config.dt, n_steps,
                             every if record else 0, rec, metrics, status, fail)
