@@ -283,7 +283,7 @@ _retries = []
 
 
 def _on_sigint(signum, frame):
-    while frame is not None:
+    while frame is not None and frame.f_code is not main.__code__:   # frames inside main only
         name = frame.f_code.co_filename
         if name.startswith(_NO_INTERRUPT_FILES[0]) or _NO_INTERRUPT_FILES[1] in name:
             retry = threading.Timer(INTERRUPT_RETRY_S, os.kill, (os.getpid(), signum))
@@ -302,7 +302,8 @@ def main(argv=None):
     other exception propagates with its traceback (exit 1). Ctrl-C is exit 130, never a
     traceback (``_on_sigint``; an ignored SIGINT stays ignored).
     """
-    own = signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    own = (threading.current_thread() is threading.main_thread()
+           and signal.getsignal(signal.SIGINT) is signal.default_int_handler)
     if own:
         signal.signal(signal.SIGINT, _on_sigint)
     try:

@@ -79,8 +79,9 @@ def test_every_subcommand_is_there():
 
 
 class _Frame:
-    def __init__(self, filename, back=None):
-        self.f_code, self.f_back = type("Code", (), {"co_filename": filename}), back
+    def __init__(self, filename, back=None, code=None):
+        self.f_code = code or type("Code", (), {"co_filename": filename})
+        self.f_back = back
 
 
 @pytest.mark.parametrize("where", ["<frozen importlib._bootstrap>",
@@ -95,6 +96,10 @@ def test_ctrl_c_inside_an_import_or_a_compiler_callback_is_sent_again_later(wher
 def test_ctrl_c_elsewhere_is_a_keyboard_interrupt():
     with pytest.raises(KeyboardInterrupt):
         _on_sigint(signal.SIGINT, _Frame("/x/standoff/cli.py", _Frame("/x/numba/core/compiler.py")))
+    # an import that called main (outside it) does not defer the interrupt for ever
+    outer = _Frame("<frozen importlib._bootstrap>")
+    with pytest.raises(KeyboardInterrupt):
+        _on_sigint(signal.SIGINT, _Frame("/x/standoff/cli.py", _Frame("", outer, main.__code__)))
     assert not _retries
 
 
