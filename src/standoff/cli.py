@@ -309,9 +309,12 @@ def main(argv=None):
     try:
         return _main(argv)
     finally:
-        if own:
-            while _retries:                 # the command ended before a deferred Ctrl-C
-                _retries.pop().cancel()
+        if own:                             # the command has ended: a Ctrl-C still deferred
+            signal.signal(signal.SIGINT, signal.SIG_IGN)              # is dropped, not raised
+            while _retries:                 # outside main with a traceback
+                retry = _retries.pop()
+                retry.cancel()
+                retry.join()
             signal.signal(signal.SIGINT, signal.default_int_handler)
 
 

@@ -103,6 +103,23 @@ def test_ctrl_c_elsewhere_is_a_keyboard_interrupt():
     assert not _retries
 
 
+def test_a_ctrl_c_still_deferred_when_the_command_ends_is_dropped(monkeypatch):
+    # GIVEN a command that is interrupted inside an import and ends before the retry
+    import standoff.cli as cli
+
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+    def command(argv):
+        _on_sigint(signal.SIGINT, _Frame("<frozen importlib._bootstrap>"))
+        return 0
+
+    monkeypatch.setattr(cli, "_main", command)
+    # THEN main returns its code, no KeyboardInterrupt follows, and the handler is restored
+    assert main([]) == 0
+    time.sleep(3 * cli.INTERRUPT_RETRY_S)
+    assert not _retries and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
 @pytest.mark.parametrize("delay", [0.5, 1.0, 2.0])
 def test_sigint_during_start_up_exits_130_without_traceback(delay):
     # SIGINT while the command imports and validates (a long mc would be interrupted later)
