@@ -24,12 +24,12 @@ def test_ideal_sensors_see_the_true_relative_position():
     np.testing.assert_allclose(ideal["distance"], plain["distance"], rtol=1e-9)
 
 
-def _delayed_truth(res, signal):
+def _delayed_truth(res, signal, uav=0):
     """The true signal at the sample instant t_k = 0.2 floor((t - 0.2) / 0.2) s of each t >= 0.2 s."""
     t = res.t
     k = np.flatnonzero(t >= 0.2)
     sample_time = 0.2 * np.floor((t[k] - 0.2) / 0.2 + 1e-9)
-    return k, res[signal][np.rint(sample_time / 0.01).astype(int), 0, 0]
+    return k, res[signal][np.rint(sample_time / 0.01).astype(int), 0, uav]
 
 
 def test_delayed_sensors_deliver_the_relative_position_one_latency_earlier():
@@ -40,6 +40,16 @@ def test_delayed_sensors_deliver_the_relative_position_one_latency_earlier():
         k, delayed = _delayed_truth(res, true)
         np.testing.assert_allclose(res[sig][k, 0, 0], delayed, rtol=0, atol=1e-9)
     assert np.all(res["measured_x_r"][res.t < 0.2, 0, 0] == res["x_r"][0, 0, 0])   # held start
+
+
+def test_each_uav_measures_its_own_delayed_position():
+    # GIVEN three UAVs (ch5.s1) with the delayed channels THEN every UAV's measured x_r, y_r is
+    # its own true one a latency earlier (each UAV has its own GNSS and target-track buffers)
+    res = tk.simulate_tracking(load_scenario("ch5.s1", SHORT + DELAYED + ["record_rate_hz=100.0"]))
+    for uav in range(3):
+        for sig, true in (("measured_x_r", "x_r"), ("measured_y_r", "y_r")):
+            k, delayed = _delayed_truth(res, true, uav)
+            np.testing.assert_allclose(res[sig][k, 0, uav], delayed, rtol=0, atol=1e-9)
 
 
 def test_sensor_noise_is_seeded_per_run_with_its_std():

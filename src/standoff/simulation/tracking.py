@@ -502,13 +502,13 @@ def _sense(p, state, t, gnss, track, windows, held, meas, truth, noise, none):
             noise[c] = np.random.normal() if p[i, P_GNSS_NOISE] > 0.0 else 0.0
         truth[0] = state[i, S_X] + state[i, S_TGTX]
         truth[1] = state[i, S_Y] + state[i, S_TGTY]
-        sample_and_hold(t, truth, noise, gnss[0][i], gnss[1][i], gnss[2][i], held[i, 0],
+        sample_and_hold(t, truth, noise, gnss[0][i], gnss[1][i], gnss[2][i], held[0, i],
                         p[i, P_GNSS_RATE], p[i, P_GNSS_LATENCY], p[i, P_GNSS_NOISE], none)
         for c in range(2):
             noise[c] = np.random.normal() if p[i, P_TRACK_NOISE] > 0.0 else 0.0
         truth[0] = state[i, S_TGTX]
         truth[1] = state[i, S_TGTY]
-        sample_and_hold(t, truth, noise, track[0][i], track[1][i], track[2][i], held[i, 1],
+        sample_and_hold(t, truth, noise, track[0][i], track[1][i], track[2][i], held[1, i],
                         p[i, P_TRACK_RATE], p[i, P_TRACK_LATENCY], p[i, P_TRACK_NOISE], windows)
         meas[i, 0] = held[0, i, 0] - held[1, i, 0]
         meas[i, 1] = held[0, i, 1] - held[1, i, 1]
