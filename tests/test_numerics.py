@@ -5,7 +5,7 @@ import math
 import numpy as np
 from hypothesis import given, strategies as st
 
-from standoff.numerics import saturate, wrap_to_pi, wrap_to_pi_u
+from standoff.numerics import half_open, saturate, wrap_to_pi, wrap_to_pi_u
 
 
 @given(st.floats(-1e6, 1e6))
@@ -26,3 +26,18 @@ def test_saturate(x, lim):
     y = saturate(x, lim)
     assert -lim <= y <= lim
     assert y == x or abs(y) == lim
+
+
+@given(st.floats(-math.pi, math.pi))
+def test_half_open_is_the_exact_wrap_of_an_arctangent(a):
+    # an angle in [-pi, pi] is itself in [-pi, pi), but pi, which is -pi; wrap_to_pi agrees up
+    # to its own rounding of a + pi (half an ulp of 2 pi; just below pi that rounds to -pi)
+    h = half_open(a)
+    assert -math.pi <= h < math.pi
+    assert h == (-math.pi if a == math.pi else a)
+    assert abs(math.remainder(h - wrap_to_pi(a), 2 * math.pi)) <= np.spacing(math.pi)
+
+
+def test_half_open_keeps_what_wrap_to_pi_rounds_away():
+    assert half_open(1e-20) == 1e-20 and wrap_to_pi(1e-20) == 0.0
+    assert half_open(-0.0) == 0.0 and half_open(math.pi) == -math.pi == half_open(-math.pi)

@@ -64,7 +64,7 @@ _F8_2 = "float64(float64,float64)"
 _TWO_PI = 2.0 * math.pi
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def wrap_to_pi(angle):
     """Wrap an angle to [-pi, pi) [rad]; the thesis's <.> operator (§4.2.2).
 
@@ -93,7 +93,7 @@ def wrap_to_pi(angle):
     return wrapped
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def saturate(value, limit):
     """Clamp ``value`` to [-limit, limit]; ``limit`` >= 0 (same unit as value)."""
     if value > limit:
@@ -103,13 +103,13 @@ def saturate(value, limit):
     return value
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def sat(value):
     """Unit saturation sat(x) of eqs. (4.14) and (6.38): clamp to [-1, 1]."""
     return saturate(value, 1.0)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def sign(value):
     """sgn(x) with sgn(0) = 0, as in eqs. (3.8), (4.4), (6.16), (6.36)."""
     if value > 0.0:
@@ -117,6 +117,16 @@ def sign(value):
     if value < 0.0:
         return -1.0
     return 0.0
+
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def half_open(angle):
+    """An angle in [-pi, pi] (an arctangent's) as the same angle in [-pi, pi) [rad]: pi -> -pi,
+    every other value unchanged. ``wrap_to_pi`` of such an angle, without its rounding (its
+    (angle + pi) - pi turns an angle below ulp(pi) into 0) and without a branch: a select,
+    which a vectorized loop keeps as a blend."""
+    return -math.pi if angle >= math.pi else angle
 
 
 wrap_to_pi_u = ufunc_twin(wrap_to_pi, _F8)
@@ -164,7 +174,7 @@ _PI_HI, _PI_LO = 3.141592653589793, 1.2246467991473532e-16
 _2P1022 = 2.0**1022
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _two_sum(a, b):
     """(s, e) with s = fl(a + b) and s + e = a + b exactly (Knuth's TwoSum, 6 flops)."""
     s = a + b
@@ -172,7 +182,7 @@ def _two_sum(a, b):
     return s, (a - (s - bb)) + (b - bb)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def poly_sincos(x):
     """(sin x, cos x) [rad] without libm: one range reduction shared by both.
 
@@ -218,19 +228,19 @@ def poly_sincos(x):
     return (-s if neg_sin else s), (-c if neg_cos else c)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def poly_sin(x):
     """sin x [rad]: ``poly_sincos(x)[0]`` (within 1 ulp for |x| <= 1.6e6; measured 0.81)."""
     return poly_sincos(x)[0]
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def poly_cos(x):
     """cos x [rad]: ``poly_sincos(x)[1]`` (within 1 ulp for |x| <= 1.6e6; measured 0.82)."""
     return poly_sincos(x)[1]
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def poly_atan2(y, x):
     """atan2(y, x) in [-pi, pi] [rad] without libm, with math.atan2's values at the edges.
 
@@ -273,7 +283,7 @@ def poly_atan2(y, x):
     return math.copysign(angle, y)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def poly_atan(x):
     """atan x in [-pi/2, pi/2] [rad]: ``poly_atan2(x, 1.0)`` (within 2 ulp; measured 1.07)."""
     return poly_atan2(x, 1.0)

@@ -57,6 +57,17 @@ def test_batch_equals_columns_and_short_horizon_is_nan():
     assert np.isnan(course_error_ratio_at_bound_fraction(T, chi[:, 0], 0.01))   # t_b = 230 s > 100 s
 
 
+def test_an_initial_error_of_round_off_leaves_the_ratios_undefined():
+    # GIVEN chi_e0 = 1e-12 rad (a start on the orbit: round-off, below COURSE_ERROR_FLOOR) that
+    # then moves by round-off too: the ratios would divide by round-off; they are undefined
+    # (NaN), as for chi_e0 = 0. Just above the floor (2e-9 rad, decaying at 2 k2) they are not.
+    noise = 1e-12 * np.cos(T)
+    assert np.isnan(course_error_decay_ratio(T, noise, K2))
+    assert np.isnan(course_error_ratio_at_bound_fraction(T, noise, K2))
+    above = _decaying(2e-9, 2.0 * K2)
+    assert course_error_ratio_at_bound_fraction(T, above, K2) == pytest.approx(0.1, rel=1e-4)
+
+
 def test_ch3_s1_is_much_faster_and_a_slow_gain_is_caught():
     # GIVEN ch3.s1 (k2 = (20 - |(7, 5)|) / 400 = 0.0285 1/s, t_b = 80.8 s)
     sc = load_scenario("ch3.s1", [])

@@ -131,3 +131,17 @@ def test_lemma_3_4_distance_bound(theorem_runs):
         assert res.metrics["max_distance_m"][b, 0] <= bound + 1e-6
         checked += 1
     assert checked > 500
+
+
+def test_a_start_on_the_orbit_leaves_the_lemma33_ratio_off():
+    # GIVEN ch3.s1 started on the orbit with the orbit's relative course: chi_e0 is round-off
+    # (< 1e-9 rad), so the kernel's Lemma 3.3 ratio max|tan(chi_e/2)| e^(k2 t) / |tan(chi_e0/2)|
+    # would divide by round-off; it stays 0 (off). 1e-3 rad off the orbit's course it is on, <= 1.
+    sc = load_scenario("ch3.s1", ["duration=60"])
+    rd, v0 = sc.guidance.standoff_radius, sc.uav.airspeed
+    tx, ty = sc.world.moving_target_velocity
+    psi = float(tk.aligned_heading(rd, 0.0, v0, rd, tx, ty))
+    poses = np.array([[[rd, 0.0, psi]], [[rd, 0.0, psi + 1e-3]]])
+    m = tk.simulate_tracking(sc, poses=poses, record=False).metrics["lemma33_decay_ratio_max"]
+    assert m[0, 0] == 0.0
+    assert 0.0 < m[1, 0] <= 1.0

@@ -50,7 +50,7 @@ _F8_5 = "float64(float64,float64,float64,float64,float64)"
 # Closed form: the controller's path
 # --------------------------------------------------------------------------------------
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def arc_turn_direction(threat_angle_):
     """Direction of the minimum-radius turn away from the target, as (4.4) commands it [-].
 
@@ -63,7 +63,7 @@ def arc_turn_direction(threat_angle_):
     return -1.0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def turn_center_distance(distance, threat_angle_, min_turn_radius_):
     """Distance d_c from the target to the centre of the turn away from it [m].
 
@@ -75,12 +75,12 @@ def turn_center_distance(distance, threat_angle_, min_turn_radius_):
     return math.sqrt(r * r + r_m * r_m + 2.0 * r * r_m * math.sin(abs(threat_angle_)))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _clipped_acos(c):
     return math.acos(min(max(c, -1.0), 1.0))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def arc_exposure_time(distance, threat_angle_, airspeed, max_heading_rate, threat_radius):
     """Exposure time [s] of the path (4.4) flies from the state (r0, gamma0), closed form.
 
@@ -137,14 +137,14 @@ arc_exposure_time_u = ufunc_twin(arc_exposure_time, _F8_5)
 # Exact geometry of piecewise-constant heading-rate profiles
 # --------------------------------------------------------------------------------------
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _sinc(z):
     if abs(z) < 1e-8:
         return 1.0 - z * z / 6.0
     return math.sin(z) / z
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _propagate(x, y, psi, u, v0, tau):
     """Exact solution of (2.1) with constant u over tau >= 0 (chord form, any u incl. 0)."""
     d = u * tau
@@ -153,7 +153,7 @@ def _propagate(x, y, psi, u, v0, tau):
     return x + chord * math.cos(mid), y + chord * math.sin(mid), psi + d
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _segment_exit_time(x, y, psi, u, v0, r_t):
     """Time [s] until constant-u flight from (x, y, psi), inside the zone, first reaches r = r_t.
 
@@ -187,7 +187,7 @@ def _segment_exit_time(x, y, psi, u, v0, r_t):
     return (mu - sigma0) / abs(u)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _profile_exit_time(x, y, psi, rates, durations, v0, r_t):
     """First-exit time [s] of the profile: segment i flies rates[i] for durations[i] (negative
     durations count as 0); the last segment has no duration and flies until the exit."""
@@ -205,7 +205,7 @@ def _profile_exit_time(x, y, psi, rates, durations, v0, r_t):
     return np.inf
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _profile_exit_times(x, y, psi, rates, durations_batch, v0, r_t):
     out = np.empty(durations_batch.shape[0])
     for j in range(durations_batch.shape[0]):
@@ -213,7 +213,7 @@ def _profile_exit_times(x, y, psi, rates, durations_batch, v0, r_t):
     return out
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _grid_exit_time(x, y, psi, rates, dt, v0, r_t, substeps):
     """First-exit time [s] of a piecewise-constant profile on a uniform grid (interval dt),
     any |u|: exact propagation, sign change of r^2 - r_t^2 sampled ``substeps`` times per
@@ -244,7 +244,7 @@ def _grid_exit_time(x, y, psi, rates, dt, v0, r_t, substeps):
     return t + _segment_exit_time(x, y, psi, rates[rates.shape[0] - 1], v0, r_t)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _grid_node_r2(x, y, psi, rates, dt, v0):
     """r^2 [m^2] at the N grid nodes of a piecewise-constant profile (exact propagation)."""
     out = np.empty(rates.shape[0])
@@ -254,14 +254,14 @@ def _grid_node_r2(x, y, psi, rates, dt, v0):
     return out
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _dsinc(z):
     if abs(z) < 1e-4:
         return -z / 3.0 + z * z * z / 30.0
     return (z * math.cos(z) - math.sin(z)) / (z * z)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _grid_node_r2_jacobian(x, y, psi, rates, dt, v0):
     """d(r^2 at node i) / d(dt, u_1 .. u_N): (N, N + 1) [m^2/s, m^2 s], exact derivative of
     the chord-form propagation p_k = p_{k-1} + v0 dt sinc(u_k dt / 2) e(psi_{k-1} + u_k dt / 2)."""

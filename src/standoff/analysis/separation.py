@@ -26,7 +26,7 @@ _F8_6 = "float64(float64,float64,float64,float64,float64,float64)"
 _F8_9 = "float64(" + ",".join(["float64"] * 9) + ")"
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def separation_gain(airspeed, nominal_airspeed, airspeed_margin, desired_heading,
                     relative_speed, orbit_relative_speed, period, tx, ty):
     """Separation gain K_i of eq. (5.11) [1/s]:
@@ -57,7 +57,7 @@ def separation_gain(airspeed, nominal_airspeed, airspeed_margin, desired_heading
     return num / max(den, EPSILON)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def course_held_separation_gain(clock_angle, nominal_airspeed, airspeed_margin, period,
                                 tx, ty):
     """Linearised separation gain at Delta tau -> 0 with the relative course held [1/s].

@@ -77,9 +77,12 @@ def distance_upper_bound(r0, chi_e0, airspeed, target_speed, standoff_radius, de
     return r0 + (airspeed + target_speed) / decay_rate * max(log_term, 0.0)
 
 
-#: Course errors at or below this are round-off [rad]: left out of the measured ratios, where
-#: exp(k2 t) would amplify them.
+#: Course errors at or below this are round-off [rad] (~1e-14 once converged): left out of the
+#: measured ratios, where exp(k2 t) would amplify them, and as chi_e0 they leave the ratio
+#: undefined (its denominator would be round-off: one ulp more in a libm call moves it O(1)).
 COURSE_ERROR_FLOOR = 1e-9
+#: |tan(chi_e / 2)| at |chi_e| = COURSE_ERROR_FLOOR.
+HALF_TAN_FLOOR = math.tan(0.5 * COURSE_ERROR_FLOOR)
 #: Fraction of its initial value the Lemma 3.3 bound has fallen to when the "much faster" figure
 #: is measured (t = ln(1 / BOUND_FRACTION) / k2).
 BOUND_FRACTION = 0.1
@@ -91,14 +94,14 @@ def course_error_decay_ratio(t, chi_e, decay_rate):
     t (T,) sample times [s] with t[0] = 0; chi_e (T, ...) recorded course errors [rad], chi_e0 =
     chi_e[0]; decay_rate k2 [1/s] (scalar or broadcasting with chi_e[0]). (3.19) holds on the
     samples iff the ratio is <= 1 (it is 1 at t = 0); samples with |chi_e| <= COURSE_ERROR_FLOOR
-    are left out. Returns (...) [-]; NaN where chi_e0 = 0 (the ratio is undefined).
+    are left out. Returns (...) [-]; NaN where |chi_e0| <= COURSE_ERROR_FLOOR (undefined).
     """
     t = np.asarray(t, dtype=float)
     tan_half = np.abs(np.tan(0.5 * np.asarray(chi_e, dtype=float)))
     growth = np.exp(np.multiply.outer(t, np.asarray(decay_rate, dtype=float)))
-    scaled = np.where(tan_half > math.tan(0.5 * COURSE_ERROR_FLOOR), tan_half * growth, 0.0)
+    scaled = np.where(tan_half > HALF_TAN_FLOOR, tan_half * growth, 0.0)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(tan_half[0] > 0.0, scaled.max(axis=0) / tan_half[0], np.nan)
+        return np.where(tan_half[0] > HALF_TAN_FLOOR, scaled.max(axis=0) / tan_half[0], np.nan)
 
 
 def course_error_ratio_at_bound_fraction(t, chi_e, decay_rate):
@@ -108,7 +111,7 @@ def course_error_ratio_at_bound_fraction(t, chi_e, decay_rate):
 
     Shapes as ``course_error_decay_ratio``; |tan(chi_e/2)| is interpolated linearly between
     samples. 1: the error decays exactly at the bound's rate; < 1: faster. NaN where t_b is
-    beyond the last sample or chi_e0 = 0.
+    beyond the last sample or |chi_e0| <= COURSE_ERROR_FLOOR.
     """
     t = np.asarray(t, dtype=float)
     tan_half = np.abs(np.tan(0.5 * np.asarray(chi_e, dtype=float)))
@@ -122,4 +125,4 @@ def course_error_ratio_at_bound_fraction(t, chi_e, decay_rate):
     at = ((1.0 - wf) * flat[kf - 1, cols] + wf * flat[kf, cols]).reshape(t_b.shape)
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = at / (BOUND_FRACTION * tan_half[0])
-    return np.where((t_b <= t[-1]) & (tan_half[0] > 0.0), ratio, np.nan)
+    return np.where((t_b <= t[-1]) & (tan_half[0] > HALF_TAN_FLOOR), ratio, np.nan)

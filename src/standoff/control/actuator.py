@@ -34,7 +34,7 @@ _F8_4 = "float64(float64,float64,float64,float64)"
 _F8_5 = "float64(float64,float64,float64,float64,float64)"
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def coordinated_turn_rate(bank, airspeed):
     """Level coordinated turn psi' = g tan(phi) / V [rad/s]: L sin(phi) = m V psi', L cos(phi) = m g.
 
@@ -43,7 +43,7 @@ def coordinated_turn_rate(bank, airspeed):
     return STANDARD_GRAVITY * math.tan(bank) / airspeed
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def bank_command(heading_rate_command, airspeed, max_bank):
     """phi_c = atan(V psi'_c / g) limited to [-phi_max, phi_max] [rad]: the inverse of the
     coordinated turn, the one map from every law's heading-rate command to a bank command.
@@ -53,7 +53,7 @@ def bank_command(heading_rate_command, airspeed, max_bank):
     return saturate(math.atan(airspeed * heading_rate_command / STANDARD_GRAVITY), max_bank)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def first_order_lag_rate(value, command, time_constant, max_rate):
     """x' = sat((x_c - x) / tau, p_max): first-order response with a rate limit.
 
@@ -65,7 +65,7 @@ def first_order_lag_rate(value, command, time_constant, max_rate):
     return saturate((command - value) / time_constant, max_rate)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def first_order_lag_step(value, command, time_constant, max_rate, dt):
     """Exact x(t + dt) of x' = sat((x_c - x) / tau, p_max) for x_c held over the step dt [s].
 

@@ -27,13 +27,13 @@ ABOVE_MIN_AIRSPEED = "min_airspeed_plus_margin_at_most_nominal"          # v_min
 BELOW_MAX_AIRSPEED = "nominal_at_most_max_airspeed_minus_margin"         # v0 <= v_max - Dv
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def leader_airspeed(nominal_airspeed):
     """Leader airspeed, eq. (5.8): v_1 = v0 [m/s] (held constant)."""
     return nominal_airspeed
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def follower_airspeed(nominal_airspeed, airspeed_margin, separation_error, distance_ahead,
                       distance_self, standoff_radius):
     """Follower airspeed, eq. (5.9) [m/s], i = 2, ..., n:

@@ -35,7 +35,7 @@ _F8_6 = "float64(float64,float64,float64,float64,float64,float64)"
 _F8_9 = "float64(" + ",".join(["float64"] * 9) + ")"
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def heading_error(heading, desired_heading):
     """Heading error (4.6): psi_e = <psi - psi_d> in [-pi, pi) [rad].
 
@@ -48,7 +48,7 @@ def heading_error(heading, desired_heading):
     return psi_e
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def tracking_feedforward_rate(distance, airspeed, standoff_radius):
     """Heading rate that keeps psi = psi_d under (4.2): 4 v0 r_d^3 / (r_d^2 + r^2)^2 [rad/s].
 
@@ -62,13 +62,13 @@ def tracking_feedforward_rate(distance, airspeed, standoff_radius):
     return 4.0 * airspeed * rd2 * standoff_radius / (q * q)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _away_from_threat(threat_angle_):
     """True in the first case of (4.4)/(4.14), -pi <= gamma < 0 (gamma = pi counts as -pi)."""
     return threat_angle_ < 0.0 or threat_angle_ >= math.pi
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def bang_bang_heading_rate(threat_angle_, distance, heading, desired_heading, threat_radius,
                            max_heading_rate):
     """Bang-bang heading-rate controller, eq. (4.4) [rad/s]:
@@ -97,7 +97,7 @@ def bang_bang_heading_rate(threat_angle_, distance, heading, desired_heading, th
     return -w_max
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def smoothed_heading_rate(threat_angle_, distance, heading, desired_heading, airspeed,
                           standoff_radius, threat_radius, max_heading_rate, boundary_layer):
     """Boundary-layer approximation of (4.4) used in the simulations, eq. (4.14) [rad/s]:
@@ -137,7 +137,7 @@ bang_bang_heading_rate_u = ufunc_twin(bang_bang_heading_rate, _F8_6)
 smoothed_heading_rate_u = ufunc_twin(smoothed_heading_rate, _F8_9)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _zone_geometry(obs):
     """(gamma, r, psi, psi_d) of (4.4)/(4.14) from an ``Observation``: the threat angle of Fig. 4.1,
     the distance, the wrapped heading and psi_d of (4.2) [rad, m, rad, rad]."""
@@ -146,7 +146,7 @@ def _zone_geometry(obs):
             desired_course(obs.x_r, obs.y_r, psi, obs.standoff_radius))
 
 
-@nb.njit(COMMAND_SIGNATURE, cache=True)
+@nb.njit(COMMAND_SIGNATURE, cache=True, error_model="numpy")
 def bang_bang_command(obs, prm):
     """(4.4) on an ``Observation`` [rad/s]; no parameters (r_t and w_max are the observation's)."""
     gamma, r, psi, psi_d = _zone_geometry(obs)
@@ -159,7 +159,7 @@ class SmoothedParams(LawParams):
     boundary_layer: PositiveReal = 0.1      # epsilon [rad]
 
 
-@nb.njit(COMMAND_SIGNATURE, cache=True)
+@nb.njit(COMMAND_SIGNATURE, cache=True, error_model="numpy")
 def smoothed_command(obs, prm):
     """(4.14) on an ``Observation`` [rad/s]; ``prm`` = (epsilon,)."""
     gamma, r, psi, psi_d = _zone_geometry(obs)

@@ -46,7 +46,7 @@ _F8_11 = "float64(" + ",".join(["float64"] * 11) + ")"
 
 
 # --------------------------------------------------------------------------- leader (6.36)-(6.38)
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def leader_course_rate_sliding(relative_course_, desired_relative_course_, leader_course_rate):
     """Sliding-mode relative-course rate (6.36): chi_1' = -w_1^0 sgn(chi_1 - chi_1^d) [rad/s].
 
@@ -56,7 +56,7 @@ def leader_course_rate_sliding(relative_course_, desired_relative_course_, leade
     return -leader_course_rate * sign(wrap_to_pi(relative_course_ - desired_relative_course_))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def leader_course_rate_saturated(relative_course_, desired_relative_course_, leader_course_rate,
                                  saturation_slope):
     """Continuous relative-course rate (6.38): chi_1' = -w_1^0 sat(mu (chi_1 - chi_1^d)) [rad/s].
@@ -67,7 +67,7 @@ def leader_course_rate_saturated(relative_course_, desired_relative_course_, lea
     return -leader_course_rate * sat(saturation_slope * e)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def leader_heading_rate(relative_course_, desired_relative_course_, course_rate_gain_,
                         leader_course_rate, saturation_slope, max_heading_rate):
     """Leader heading rate u_1 = chi_1' / lambda_u (6.28) with chi_1' of (6.38), cut at w_max.
@@ -81,7 +81,7 @@ def leader_heading_rate(relative_course_, desired_relative_course_, course_rate_
 
 
 # --------------------------------------------------------------------------- followers (6.39)-(6.46)
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def follower_relative_motion(follower_airspeed, follower_heading, leader_airspeed, leader_heading):
     """(v_i1 [m/s], chi_i [rad]) of (6.40) from the current velocities (module docstring)."""
     tx = leader_airspeed * math.cos(leader_heading)
@@ -90,7 +90,7 @@ def follower_relative_motion(follower_airspeed, follower_heading, leader_airspee
             relative_course(follower_airspeed, follower_heading, tx, ty))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def formation_course_rate(relative_x, relative_y, relative_course_, relative_speed_,
                           formation_radius, rate_margin, gain):
     """Follower relative-course rate (6.42) [rad/s].
@@ -102,7 +102,7 @@ def formation_course_rate(relative_x, relative_y, relative_course_, relative_spe
     return (relative_speed_ + rate_margin * math.tanh(gain * s)) / formation_radius
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def follower_heading_rate(course_rate, follower_airspeed, follower_heading, leader_airspeed,
                           leader_heading, leader_heading_rate_):
     """Heading rate (6.41) producing the relative-course rate ``course_rate`` [rad/s].
@@ -124,7 +124,7 @@ def follower_heading_rate(course_rate, follower_airspeed, follower_heading, lead
     return (vi1_sq * course_rate + v1 * leader_heading_rate_ * (vi * cd - v1)) / den
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def saturated_follower_heading_rate(relative_x, relative_y, follower_airspeed, follower_heading,
                                     leader_airspeed, leader_heading, leader_heading_rate_,
                                     formation_radius, rate_margin, gain, max_heading_rate):
@@ -142,7 +142,7 @@ def saturated_follower_heading_rate(relative_x, relative_y, follower_airspeed, f
                     max_heading_rate)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def formation_lyapunov(relative_x, relative_y, relative_course_, formation_radius):
     """V = (x_i1 - r_c sin chi_i)^2 + (y_i1 + r_c cos chi_i)^2, eq. (6.46) [m^2].
 
@@ -154,7 +154,7 @@ def formation_lyapunov(relative_x, relative_y, relative_course_, formation_radiu
     return a * a + b * b
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def formation_lyapunov_rate(relative_x, relative_y, relative_course_, rate_margin, gain):
     """V' = -2 delta_w s tanh(k_1 s) <= 0, s = x_i1 cos chi_i + y_i1 sin chi_i (after (6.46))
     [m^2/s]; the rate of V along the unsaturated closed loop (6.41)-(6.42)."""
@@ -163,7 +163,7 @@ def formation_lyapunov_rate(relative_x, relative_y, relative_course_, rate_margi
 
 
 # --------------------------------------------------------------------------- spacing (ours, after ch. 5)
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def formation_temporal_phase(relative_x, relative_y, leader_heading, table):
     """Temporal phase (5.4) of a follower on its orbit around the leader [rad] (ours).
 
@@ -176,7 +176,7 @@ def formation_temporal_phase(relative_x, relative_y, leader_heading, table):
     return temporal_phase(math.atan2(relative_y, relative_x) - leader_heading, table)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def formation_spacing_airspeed(ahead_x, ahead_y, relative_x, relative_y, leader_heading, table,
                                desired_separation, nominal_airspeed, airspeed_margin,
                                formation_radius):

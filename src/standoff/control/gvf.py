@@ -39,7 +39,7 @@ from .target_frame import heading_rate_of_lateral_acceleration
 COUNTER_CLOCKWISE = -1.0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def circle_level_set(x, y, radius):
     """(e, n_x, n_y, h): the circle's level-set error e = (x^2 + y^2) / r^2 - 1 [-], its gradient
     n = 2 (x, y) / r^2 [1/m] and Hessian h I, h = 2 / r^2 [1/m^2] (Paparazzi gvf_ellipse_info
@@ -48,7 +48,7 @@ def circle_level_set(x, y, radius):
     return (x * x + y * y) / r2 - 1.0, 2.0 * x / r2, 2.0 * y / r2, 2.0 / r2
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def guiding_vector(e, nx, ny, error_gain, direction):
     """p_d' = s E n - k_e e n [1/m] (Paparazzi gvf_control_2D; E n = (n_y, -n_x)).
 
@@ -58,7 +58,7 @@ def guiding_vector(e, nx, ny, error_gain, direction):
     return direction * ny - error_gain * e * nx, -direction * nx - error_gain * e * ny
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def guiding_vector_rate(e, nx, ny, hessian, vx, vy, error_gain, direction):
     """d/dt p_d' along the ground velocity p' = (vx, vy) [1/(m s)] (Paparazzi gvf_control_2D):
     s E H p' - k_e (n . p') n - k_e e H p', with H = h I of the circle (``circle_level_set``)."""
@@ -68,14 +68,14 @@ def guiding_vector_rate(e, nx, ny, hessian, vx, vy, error_gain, direction):
             -direction * hx - error_gain * (e_rate * ny + e * hy))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def guiding_guard(standoff_radius):
     """Guard [1/m] on |p_d'|: EPSILON relative to the scale 1/r of the gradient, so it acts only
     within ~EPSILON r of the centre, where p_d' vanishes."""
     return EPSILON / standoff_radius
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def unit_guiding_vector(pdx, pdy, guard):
     """m_d = p_d' / |p_d'| [-] (Paparazzi gvf_control_2D), |p_d'| guarded by ``guard`` [1/m]
     (m_d = 0 at the centre, where p_d' = 0)."""
@@ -83,7 +83,7 @@ def unit_guiding_vector(pdx, pdy, guard):
     return pdx / norm, pdy / norm
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def guiding_turn_rate(pdx, pdy, pdx_rate, pdy_rate, guard):
     """omega_d = (p_d' x p_d'') / |p_d'|^2 [rad/s]: the turn rate of m_d (Paparazzi's omega_d
     of gvf_control_2D, written as the rate of the angle of p_d'); |p_d'| guarded by ``guard``."""
@@ -91,7 +91,7 @@ def guiding_turn_rate(pdx, pdy, pdx_rate, pdy_rate, guard):
     return (pdx * pdy_rate - pdy * pdx_rate) / norm2
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def gvf_course_rate(course_x, course_y, mdx, mdy, turn_rate, normal_gain):
     """omega = omega_d + k_n (m x m_d) [rad/s] (Paparazzi gvf_control_2D), m the unit course,
     m x m_d = sin of the angle from m to m_d; k_n [1/s]."""
@@ -105,7 +105,7 @@ class GuidingVectorFieldParams(LawParams):
     normal_gain: PositiveReal = 1.0    # k_n [1/s] on the course alignment
 
 
-@nb.njit(COMMAND_SIGNATURE, cache=True)
+@nb.njit(COMMAND_SIGNATURE, cache=True, error_model="numpy")
 def gvf_command(obs, prm):
     """Paparazzi's GVF circle on an ``Observation``: the circle of radius r_d in the target's
     frame, counter-clockwise, course-rate law omega on the relative velocity, lateral acceleration

@@ -12,7 +12,7 @@ from .law import COMMAND_SIGNATURE, HeadingLaw, LawParams, PositiveReal
 _F8_5 = "float64(float64,float64,float64,float64,float64)"
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def guarded_course_rate_gain(course_rate_gain_):
     """lambda_u kept away from 0 by EPSILON, sign kept (+EPSILON at 0) [-].
 
@@ -25,7 +25,7 @@ def guarded_course_rate_gain(course_rate_gain_):
     return course_rate_gain_
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def unsaturated_heading_rate(course_error_, desired_course_rate_, course_rate_gain_, gain):
     """w = -k chi_e + chi_d' / lambda_u(psi) of eq. (3.8) [rad/s]: feedback plus feedforward.
 
@@ -34,7 +34,7 @@ def unsaturated_heading_rate(course_error_, desired_course_rate_, course_rate_ga
     return -gain * course_error_ + desired_course_rate_ / guarded_course_rate_gain(course_rate_gain_)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def saturated_heading_rate(course_error_, desired_course_rate_, course_rate_gain_, gain,
                            max_heading_rate):
     """Saturated heading-rate controller, eq. (3.8) [rad/s].
@@ -55,7 +55,7 @@ class SaturatedParams(LawParams):
     gain: PositiveReal = 0.2                # k [1/s], Table 3.1
 
 
-@nb.njit(COMMAND_SIGNATURE, cache=True)
+@nb.njit(COMMAND_SIGNATURE, cache=True, error_model="numpy")
 def saturated_command(obs, prm):
     """(3.8) on an ``Observation``: chi_e of (3.4) and chi_d' of (3.5) from the measured relative
     position and the relative velocity v e_psi - T_hat of (2.5), u = sat(-k chi_e + chi_d'/lambda_u)

@@ -44,19 +44,19 @@ class L1Params(LawParams):
     damping: PositiveReal = 0.75    # zeta, NAVL1_DAMPING [-]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def l1_distance(period, damping, ground_speed):
     """L1 = zeta P V / pi [m] (AP_L1_Control::update_loiter, ``_L1_dist``)."""
     return damping * period * ground_speed / math.pi
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def l1_gain(damping):
     """K_L1 = 4 zeta^2 [-] (AP_L1_Control::update_loiter)."""
     return 4.0 * damping * damping
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def circle_gains(period, damping):
     """(K_x, K_v) = (omega^2, 2 zeta omega) with omega = 2 pi / P [1/s^2, 1/s] of the PD circle
     tracking (AP_L1_Control::update_loiter)."""
@@ -64,7 +64,7 @@ def circle_gains(period, damping):
     return omega * omega, 2.0 * damping * omega
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def radial_unit_vector(x_r, y_r, ground_x, ground_y, cos_heading, sin_heading):
     """u = p / |p| [-]; within CENTRE_DISTANCE of the centre the direction of the ground velocity,
     or of the heading if that is below CENTRE_GROUND_SPEED (AP_L1_Control::update_loiter)."""
@@ -77,7 +77,7 @@ def radial_unit_vector(x_r, y_r, ground_x, ground_y, cos_heading, sin_heading):
     return ground_x / speed, ground_y / speed
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def capture_acceleration(cross_velocity, inbound_velocity, ground_speed, period, damping):
     """a_cap = K_L1 V^2 / L1 sin(Nu) [m/s^2], Nu = atan2(u x g, -g . u) clamped to +-pi/2: the L1
     law flying to the centre (AP_L1_Control::update_loiter, ``latAccDemCap``)."""
@@ -86,7 +86,7 @@ def capture_acceleration(cross_velocity, inbound_velocity, ground_speed, period,
             / l1_distance(period, damping, ground_speed) * math.sin(nu))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def circle_acceleration(radial_error, outbound_velocity, tangential_velocity, radius, period,
                         damping):
     """a_circ = K_x (r - R) + K_v (g . u) + v_t^2 / max(R/2, r) [m/s^2], the PD demand floored at
@@ -99,7 +99,7 @@ def circle_acceleration(radial_error, outbound_velocity, tangential_velocity, ra
     return pd + tangential_velocity * tangential_velocity / max(0.5 * radius, radius + radial_error)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def l1_loiter_lateral_acceleration(x_r, y_r, ground_x, ground_y, cos_heading, sin_heading,
                                    standoff_radius, period, damping):
     """L1 loiter lateral acceleration for the counter-clockwise circle of radius r_d about the
@@ -125,7 +125,7 @@ def l1_loiter_lateral_acceleration(x_r, y_r, ground_x, ground_y, cos_heading, si
     return circle
 
 
-@nb.njit(COMMAND_SIGNATURE, cache=True)
+@nb.njit(COMMAND_SIGNATURE, cache=True, error_model="numpy")
 def l1_command(obs, prm):
     """L1 loiter on an ``Observation``: the circle of radius r_d in the target's frame
     (``target_frame``), u = a / v [rad/s]; ``prm`` = (P, zeta)."""

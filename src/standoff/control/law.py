@@ -150,7 +150,7 @@ def _rows_kernel():
     """``_evaluate_rows`` compiled for any law (COMMAND_TYPE), on first use: loading it at
     import would cost every command ~0.1 s."""
     return nb.njit(types.void(COMMAND_TYPE, types.float64[:, ::1], types.float64[::1],
-                              types.float64[::1]), cache=True)(_evaluate_rows)
+                              types.float64[::1]), cache=True, error_model="numpy")(_evaluate_rows)
 
 
 # --- the law as a compile-time value of the engine -------------------------------------------
@@ -183,7 +183,7 @@ def call_command(law, obs, prm):
     return law.command(obs, prm)
 
 
-@overload(call_command, jit_options={"cache": True, "_nrt": False})
+@overload(call_command, inline="always", jit_options={"cache": True, "_nrt": False, "error_model": "numpy"})
 def _call_command(law, obs, prm):
     # the same Python function compiled for inlining into the engine (Numba IR inlining: no call,
     # no argument passing per evaluation)

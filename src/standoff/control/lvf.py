@@ -37,7 +37,7 @@ from ..numerics import R_EPSILON, V_EPSILON, wrap_to_pi
 from .law import COMMAND_SIGNATURE, HeadingLaw, LawParams, PositiveReal
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def guarded_position(x, y, cos_heading, sin_heading):
     """(x, y) unchanged if r >= R_EPSILON, else moved to R_EPSILON along the heading [m].
 
@@ -49,7 +49,7 @@ def guarded_position(x, y, cos_heading, sin_heading):
     return R_EPSILON * cos_heading, R_EPSILON * sin_heading
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def lyapunov_field_velocity(x, y, standoff_radius, field_speed):
     """The Lyapunov guidance vector field f(p) of Frew, Lawrence & Morris 2008 [m/s].
 
@@ -65,7 +65,7 @@ def lyapunov_field_velocity(x, y, standoff_radius, field_speed):
     return c * (x * radial + y * circulation), c * (y * radial - x * circulation)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def field_direction_rate(x, y, vx, vy, standoff_radius):
     """Rate [rad/s] of the direction theta + beta(r) of f along the relative velocity (vx, vy).
 
@@ -81,7 +81,7 @@ def field_direction_rate(x, y, vx, vy, standoff_radius):
             + 2.0 * rd / (r2 + rd * rd) * (x * vx + y * vy) / math.sqrt(r2))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def feedforward_heading(fx, fy, tx, ty):
     """Desired heading psi_d = atan2(f_y + T_y, f_x + T_x) [rad]: the field plus the
     target-velocity feed-forward of Frew, Lawrence & Morris 2008 (desired air velocity g = f + T).
@@ -89,7 +89,7 @@ def feedforward_heading(fx, fy, tx, ty):
     return math.atan2(fy + ty, fx + tx)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def desired_heading_rate(fx, fy, tx, ty, field_rate):
     """psi_d' [rad/s] of ``feedforward_heading`` for a constant T (Frew, Lawrence & Morris 2008).
 
@@ -101,7 +101,7 @@ def desired_heading_rate(fx, fy, tx, ty, field_rate):
     return field_rate * (gx * fx + gy * fy) / max(gx * gx + gy * gy, V_EPSILON * V_EPSILON)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def lvf_heading_rate(heading, desired_heading, desired_heading_rate_, gain):
     """u = -k <psi - psi_d> + psi_d' [rad/s]: the heading-rate law of Frew, Lawrence & Morris
     2008 (proportional on the wrapped heading error, with the field's turn rate fed forward);
@@ -117,7 +117,7 @@ class LyapunovFieldParams(LawParams):
     heading_gain: PositiveReal = 1.0
 
 
-@nb.njit(COMMAND_SIGNATURE, cache=True)
+@nb.njit(COMMAND_SIGNATURE, cache=True, error_model="numpy")
 def lvf_command(obs, prm):
     """The LVF law on an ``Observation`` (Frew, Lawrence & Morris 2008): field f at the measured
     relative position with v0 = the airspeed, psi_d of f + T_hat, u = -k <psi - psi_d> + psi_d'

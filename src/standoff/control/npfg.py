@@ -69,25 +69,25 @@ class NpfgParams(LawParams):
 NpfgTuning = namedtuple("NpfgTuning", list(NpfgParams.model_fields))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def npfg_tuning(prm):
     """The NpfgTuning of a parameter row ``prm`` (NpfgParams().row()); flags are 0.0 / 1.0."""
     return NpfgTuning(prm[0], prm[1], prm[2], prm[3], prm[4], prm[5])
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def proportional_gain(period, damping):
     """k_p = 4 pi zeta / P [rad/s] (PX4 NPFG::pGain)."""
     return 4.0 * math.pi * damping / period
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def time_constant(period, damping):
     """T_c = P zeta [s] (PX4 NPFG::timeConst)."""
     return period * damping
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def wind_factor(airspeed, wind_speed):
     """f_w = 2 (1 - sqrt(1 - min(|w| / v, 1))) [-], 2 when |w| > v (PX4 NPFG::windFactor)."""
     if wind_speed > airspeed or airspeed < NPFG_EPSILON:
@@ -95,7 +95,7 @@ def wind_factor(airspeed, wind_speed):
     return 2.0 * (1.0 - math.sqrt(1.0 - min(1.0, wind_speed / airspeed)))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def period_lower_bound(air_turn_rate, wind_factor_, feasibility_on_track, damping,
                        roll_time_constant):
     """Marginally stable period with a first-order roll delay tau [s] (PX4
@@ -108,7 +108,7 @@ def period_lower_bound(air_turn_rate, wind_factor_, feasibility_on_track, dampin
     return curved * feasibility_on_track + (1.0 - feasibility_on_track) * straight
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def period_upper_bound(air_turn_rate, wind_factor_, feasibility_on_track, damping):
     """Track-keeping period bound 4 pi zeta / (omega_air f_w f_t) [s], omega_air = |kappa| v,
     inf where the product vanishes (PX4 NPFG::periodUpperBound)."""
@@ -118,7 +118,7 @@ def period_upper_bound(air_turn_rate, wind_factor_, feasibility_on_track, dampin
     return math.inf
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def adapted_period(ground_speed, airspeed, wind_speed, track_error, curvature,
                    feasibility_on_track, tuning):
     """The user's period P adapted to its stability bounds [s] (PX4 NPFG::adaptPeriod).
@@ -148,7 +148,7 @@ def adapted_period(ground_speed, airspeed, wind_speed, track_error, curvature,
     return period
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def track_error_bound(ground_speed, time_constant_):
     """e_b = |g| T_c [m], and 0.5 T_c (|g|^2 + 1) below |g| = 1 m/s, which keeps e_b >= T_c / 2
     (PX4 NPFG::trackErrorBound; Stastny & Siegwart 2019, §III: it grows with ground speed)."""
@@ -157,26 +157,26 @@ def track_error_bound(ground_speed, time_constant_):
     return 0.5 * time_constant_ * (ground_speed * ground_speed + 1.0)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def normalized_track_error(track_error, track_error_bound_):
     """|e| / e_b clamped to [0, 1] [-] (PX4 NPFG::normalizedTrackError)."""
     return min(max(track_error / track_error_bound_, 0.0), 1.0)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def look_ahead_angle(normalized_track_error_):
     """eta_l = pi/2 (e_n - 1)^2 [rad]: pi/2 (along the track) on it, 0 (straight at it) at and
     beyond the boundary (PX4 NPFG::lookAheadAngle)."""
     return 0.5 * math.pi * (normalized_track_error_ - 1.0) ** 2
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def track_proximity(look_ahead_angle_):
     """sin^2(eta_l) [-]: 1 on the track, 0 beyond the boundary (PX4 NPFG::trackProximity)."""
     return math.sin(look_ahead_angle_) ** 2
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def bearing_vector(tangent_x, tangent_y, look_ahead_angle_, signed_track_error):
     """b = cos(eta_l) e_e + sin(eta_l) t [-]: e_e the unit normal pointing back to the track,
     -sgn(e) n with n = t rotated +pi/2 and sgn(0) = +1 (PX4 NPFG::bearingVec)."""
@@ -186,7 +186,7 @@ def bearing_vector(tangent_x, tangent_y, look_ahead_angle_, signed_track_error):
     return c * ex + s * tangent_x, c * ey + s * tangent_y
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def bearing_feasibility(wind_cross_bearing, wind_dot_bearing, airspeed, wind_speed):
     """Continuous bearing feasibility f in [0, 1] [-] (PX4 NPFG::bearingFeasibility).
 
@@ -199,21 +199,21 @@ def bearing_feasibility(wind_cross_bearing, wind_dot_bearing, airspeed, wind_spe
     return math.sin(0.5 * math.pi * x) ** 2
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def bearing_is_feasible(wind_cross_bearing, wind_dot_bearing, airspeed, wind_speed):
     """True when some air velocity of length v gives a ground velocity along +b: |w x b| < v and
     (w . b > 0 or |w| < v) (PX4 NPFG::bearingIsFeasible)."""
     return abs(wind_cross_bearing) < airspeed and (wind_dot_bearing > 0.0 or wind_speed < airspeed)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def airspeed_along_bearing(airspeed, wind_cross_bearing):
     """sqrt(v^2 - (w x b)^2) [m/s], the air velocity's component along b in the wind triangle
     (0 where the cross-wind exceeds v) (PX4 NPFG::projectAirspOnBearing)."""
     return math.sqrt(max(airspeed * airspeed - wind_cross_bearing * wind_cross_bearing, 0.0))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def wind_triangle(wind_cross_bearing, airspeed_dot_bearing, bearing_x, bearing_y):
     """Air velocity a = (a . b) b + (w x b) n with n = b rotated +pi/2 [m/s]: b x a = w x b
     cancels b x w, so a + w lies along b (PX4 NPFG::solveWindTriangle)."""
@@ -221,7 +221,7 @@ def wind_triangle(wind_cross_bearing, airspeed_dot_bearing, bearing_x, bearing_y
             wind_cross_bearing * bearing_x + airspeed_dot_bearing * bearing_y)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def infeasible_air_velocity_reference(wind_x, wind_y, bearing_x, bearing_y, wind_speed, airspeed):
     """Excess-wind mitigation a = v (sqrt(|w|^2 - v^2) b - w) / |.| [m/s] (PX4
     NPFG::infeasibleAirVelRef; Stastny & Siegwart 2019, §III-C), used where the bearing is
@@ -236,7 +236,7 @@ def infeasible_air_velocity_reference(wind_x, wind_y, bearing_x, bearing_y, wind
     return airspeed * ax / norm, airspeed * ay / norm
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def air_velocity_reference(wind_x, wind_y, bearing_x, bearing_y, airspeed, wind_speed):
     """Air-velocity reference of length v [m/s] (PX4 NPFG::refAirVelocity with nominal =
     maximum airspeed = v): the wind triangle where the bearing is feasible, the excess-wind
@@ -250,7 +250,7 @@ def air_velocity_reference(wind_x, wind_y, bearing_x, bearing_y, airspeed, wind_
                                              airspeed)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def lateral_acceleration_feedback(air_x, air_y, ref_x, ref_y, airspeed, proportional_gain_):
     """k_p (a x a_ref) / |a_ref| = k_p v sin(heading error) [m/s^2], held at +-k_p v beyond a
     heading error of pi/2, sign of the cross product (PX4 NPFG::lateralAccel)."""
@@ -260,7 +260,7 @@ def lateral_acceleration_feedback(air_x, air_y, ref_x, ref_y, airspeed, proporti
     return proportional_gain_ * cross / max(math.hypot(ref_x, ref_y), NPFG_EPSILON)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def lateral_acceleration_feedforward(tangent_x, tangent_y, ground_x, ground_y, wind_dot_tangent,
                                      wind_cross_tangent, airspeed, signed_track_error, curvature):
     """Curvature feed-forward a_ff = v (1 + (w . t) / (a . t)) kappa_p max(g . t, 0) [m/s^2]
@@ -279,7 +279,7 @@ def lateral_acceleration_feedforward(tangent_x, tangent_y, ground_x, ground_y, w
     return airspeed * speed_ratio * path_curvature * along
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def loiter_track(x_r, y_r, ground_x, ground_y, radius):
     """(t_x, t_y, e): unit tangent of the counter-clockwise circle at the closest point and the
     signed track error e = R - r [-, -, m] (PX4 NPFG::navigateLoiter, loiter direction +1: in
@@ -297,7 +297,7 @@ def loiter_track(x_r, y_r, ground_x, ground_y, radius):
     return -cy, cx, radius - r
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def npfg_lateral_acceleration(x_r, y_r, ground_x, ground_y, wind_x, wind_y, standoff_radius,
                               tuning):
     """NPFG lateral acceleration for the counter-clockwise loiter of radius r_d about the origin
@@ -334,7 +334,7 @@ def npfg_lateral_acceleration(x_r, y_r, ground_x, ground_y, wind_x, wind_y, stan
     return feedback + feasibility * feasibility_on_track * track_proximity(eta_l) * feedforward
 
 
-@nb.njit(COMMAND_SIGNATURE, cache=True)
+@nb.njit(COMMAND_SIGNATURE, cache=True, error_model="numpy")
 def npfg_command(obs, prm):
     """NPFG on an ``Observation``: the loiter of radius r_d in the target's frame
     (``target_frame``), u = a / v [rad/s]; ``prm`` = NpfgParams().row()."""

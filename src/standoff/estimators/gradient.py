@@ -41,7 +41,7 @@ GRADIENT_RCOND_MIN = 1e-8
 GRADIENT_DEGENERATE_SCALE = R_EPSILON * R_EPSILON
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _normal_equations(x, y, f):
     """(a, b, c, p, q, det) with P^T P = [[a, b], [b, c]], P^T df = (p, q), det by Cauchy-Binet."""
     n = x.shape[0]
@@ -66,7 +66,7 @@ def _normal_equations(x, y, f):
     return a, b, c, p, q, det
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def least_squares_gradient(x, y, f):
     """Least-squares gradient at the leader, eqs. (6.2)-(6.4).
 
@@ -98,7 +98,7 @@ def least_squares_gradient(x, y, f):
     return (c * p - b * q) / det, (a * q - b * p) / det, rcond, GRADIENT_OK
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def gradient_error_second_order(x, y, hxx, hxy, hyy):
     """Second-order gradient error (6.7) [fu/m].
 
@@ -118,7 +118,7 @@ def gradient_error_second_order(x, y, hxx, hxy, hyy):
     return gx, gy
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def formation_geometry_factor(clock_angles):
     """F(theta) = sum_{i<j} sin^2(theta_i - theta_j), denominator of (6.9)-(6.12) [-].
 
@@ -137,7 +137,7 @@ def formation_geometry_factor(clock_angles):
     return total
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _clock_angle_moments(clock_angles):
     """(cc, cs, ss) = sums of cos^2, sin cos, sin^2 over the followers: M of (6.9)."""
     cc = 0.0
@@ -152,7 +152,7 @@ def _clock_angle_moments(clock_angles):
     return cc, cs, ss
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def circular_formation_gradient_error(formation_radius, clock_angles, hxx, hxy, hyy):
     """Error (6.7) of the circular formation (6.8), through (P^T P)^(-1) of (6.9) [fu/m].
 
@@ -177,7 +177,7 @@ def circular_formation_gradient_error(formation_radius, clock_angles, hxx, hxy, 
     return c * (ss * sx - cs * sy), c * (-cs * sx + cc * sy)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def clock_angle_function_norm(clock_angles):
     """||g(theta)|| of (6.10), made explicit here: (1/2) lambda_max(M)^(3/2) sqrt(n-1) [-].
 
@@ -189,7 +189,7 @@ def clock_angle_function_norm(clock_angles):
     return 0.5 * lam_max ** 1.5 * math.sqrt(clock_angles.shape[0])
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def gradient_error_bound(formation_radius, hessian_bound, clock_angles):
     """Bound (6.10)-(6.12): ||Delta G|| <= r_c delta_1 ||g(theta)|| / F(theta) [fu/m].
 

@@ -48,7 +48,7 @@ _F8_3 = "float64(float64,float64,float64)"
 _F8_4 = "float64(float64,float64,float64,float64)"
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def observer_rates(leader_velocity_x, leader_velocity_y, leader_reading, gradient_x, gradient_y,
                    f_hat, vsx_hat, vsy_hat, linear_gain, sign_gain):
     """Adaptive observer (6.16) with the update laws (6.21).
@@ -67,14 +67,14 @@ def observer_rates(leader_velocity_x, leader_velocity_y, leader_reading, gradien
     return f_hat_rate, -df * gradient_x, -df * gradient_y
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def observer_lyapunov(field_error, velocity_error_x, velocity_error_y):
     """V_1 = (Delta f_1^2 + Delta v_sx^2 + Delta v_sy^2) / 2, eq. (6.18)."""
     return 0.5 * (field_error * field_error + velocity_error_x * velocity_error_x
                   + velocity_error_y * velocity_error_y)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def sign_gain_requirement(gradient_error_sup, leader_airspeed, source_speed):
     """Right-hand side of (6.22): ||Delta G||_inf (v_1 + ||v_s||) [fu/s].
 
@@ -85,7 +85,7 @@ def sign_gain_requirement(gradient_error_sup, leader_airspeed, source_speed):
     return gradient_error_sup * (leader_airspeed + source_speed)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def velocity_error_bound(gradient_error_sup, leader_airspeed, source_speed, min_gradient_norm):
     """Bound (6.27): ||Delta v_s|| <= 2 ||Delta G||_inf (v_1 + ||v_s||) / min_S ||G|| [m/s].
 

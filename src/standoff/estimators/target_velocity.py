@@ -14,13 +14,13 @@ from ..numerics import ufunc_twin
 _F8_2 = "float64(float64,float64)"
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def bounded_estimate(phi_hat, velocity_bound):
     """Estimate parameterisation (3.26): T_hat = T* tanh(phi_hat) [m/s]; |T_hat| < T* always."""
     return velocity_bound * math.tanh(phi_hat)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def observer_rates(airspeed, heading, x_meas, y_meas, x_hat, y_hat, phi_x_hat, phi_y_hat,
                    position_gain_x, position_gain_y, adaptation_gain, velocity_bound):
     """Observer (3.27) with the update laws (3.28).

@@ -45,7 +45,7 @@ THREAT_INSIDE_ORBIT = "threat_radius_below_standoff_radius"        # r_t < r_d, 
 TURN_RATE_TRACKS_ORBIT = "max_heading_rate_at_least_4v0_over_rd"   # w_max >= 4 v0 / r_d, §4.3.2
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def min_turn_radius(airspeed, max_heading_rate):
     """Minimum turning radius r_m = v0 / w_max of §4.2.3 [m].
 
@@ -55,7 +55,7 @@ def min_turn_radius(airspeed, max_heading_rate):
     return airspeed / max(max_heading_rate, EPSILON)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def safe_radius(threat_radius, min_turn_radius_):
     """Safe radius r_s = (r_t^2 + 2 r_m r_t)^(1/2), the solution of eq. (4.3) [m].
 
@@ -67,7 +67,7 @@ def safe_radius(threat_radius, min_turn_radius_):
     return math.sqrt(r_t * r_t + 2.0 * r_m * r_t)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def clock_angle(x, y, heading):
     """Clock angle theta = arctan2(y, x) of eq. (4.1), wrapped to [-pi, pi) [rad].
 
@@ -80,7 +80,7 @@ def clock_angle(x, y, heading):
     return wrap_to_pi(math.atan2(y, x))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def threat_angle(x, y, heading):
     """Threat angle gamma = <theta + pi - psi> in [-pi, pi) of Fig. 4.1 / §4.2.3 [rad].
 
@@ -99,7 +99,7 @@ def threat_angle(x, y, heading):
     return gamma
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def critical_threat_angle(distance, threat_radius, min_turn_radius_):
     """Critical threat angle gamma_d(r) of Definition 4.2 / §4.3.2 [rad]:
 
@@ -130,7 +130,7 @@ def critical_threat_angle(distance, threat_radius, min_turn_radius_):
     return math.acos(c) - 0.5 * math.pi
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def classify_state(distance, threat_angle_, threat_radius, min_turn_radius_):
     """Which set of Definition 4.2 / §4.3.2 the state (r, gamma) is in: 1, 2 or 3.
 
@@ -148,7 +148,7 @@ def classify_state(distance, threat_angle_, threat_radius, min_turn_radius_):
     return SET_C3
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def adversarial_desired_heading(x, y, standoff_radius, heading):
     """Guidance law (4.2): psi_d = <theta + phi>, phi = 2 arctan(r / r_d) [rad].
 

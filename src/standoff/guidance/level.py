@@ -18,7 +18,7 @@ _F8_2 = "float64(float64,float64)"
 _F8_7 = "float64(float64,float64,float64,float64,float64,float64,float64)"
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def leader_relative_motion(airspeed, heading, source_velocity_x, source_velocity_y):
     """Leader motion relative to the source with the *estimated* velocity, (6.28)-(6.31).
 
@@ -34,7 +34,7 @@ def leader_relative_motion(airspeed, heading, source_velocity_x, source_velocity
             course_rate_gain(airspeed, heading, source_velocity_x, source_velocity_y))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def desired_relative_course(gradient_x, gradient_y, leader_reading, desired_level):
     """Level-tracking guidance (6.32): chi_1^d = atan2(G_y, G_x) - pi + 2 atan(f_d / f_1) [rad].
 
@@ -50,7 +50,7 @@ def desired_relative_course(gradient_x, gradient_y, leader_reading, desired_leve
                       + 2.0 * math.atan2(desired_level, leader_reading))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def heading_for_relative_course(relative_course_, airspeed, source_velocity_x, source_velocity_y):
     """Heading psi whose relative course (6.30) is ``relative_course_`` [rad].
 
@@ -67,14 +67,14 @@ def heading_for_relative_course(relative_course_, airspeed, source_velocity_x, s
     return math.atan2(vr * ey + source_velocity_y, vr * ex + source_velocity_x)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def level_lyapunov(leader_reading, desired_level):
     """V_2 = (f_1 - f_d)^2 / 2, eq. (6.33) [fu^2]."""
     e = leader_reading - desired_level
     return 0.5 * e * e
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def level_error_bound(leader_reading, desired_level, gradient_norm, gradient_estimate_norm,
                       gradient_error_norm, velocity_error_norm, relative_speed_):
     """Level-error region after (6.35): |f_1 - f_d| ends in [0, this value] [fu].

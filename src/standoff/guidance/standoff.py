@@ -9,19 +9,19 @@ import math
 
 import numba as nb
 
-from ..numerics import R_EPSILON, ufunc_twin, wrap_to_pi
+from ..numerics import R_EPSILON, half_open, poly_atan2, ufunc_twin, wrap_to_pi
 
 _F8_3 = "float64(float64,float64,float64)"
 _F8_4 = "float64(float64,float64,float64,float64)"
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def approach_angle(distance, standoff_radius):
     """phi = 2 arctan(r / r_d) of eq. (3.1) [rad]; 0 on top of the target, pi/2 on the orbit."""
     return 2.0 * math.atan(distance / standoff_radius)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def approach_rotation(distance, standoff_radius):
     """(cos phi, sin phi) of the approach angle phi = 2 arctan(r / r_d) of (3.1), without trigonometry.
 
@@ -34,7 +34,7 @@ def approach_rotation(distance, standoff_radius):
     return (rd * rd - r * r) / den, 2.0 * r * rd / den
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def desired_course(x_r, y_r, course, standoff_radius):
     """Guidance law (3.1): chi_d = <theta + phi> [rad].
 
@@ -50,13 +50,13 @@ def desired_course(x_r, y_r, course, standoff_radius):
     return wrap_to_pi(math.atan2(y_r * cos_phi + x_r * sin_phi, x_r * cos_phi - y_r * sin_phi))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def course_error(course, desired_course_):
     """Relative course error (3.4): chi_e = <chi - chi_d> in [-pi, pi) [rad]."""
     return wrap_to_pi(course - desired_course_)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _orbit_course_rate(distance, radial, tangential, sin_phi):
     """(3.5) from r v_r cos(chi - theta) (``radial``) and r v_r sin(chi - theta) (``tangential``).
 
@@ -66,7 +66,7 @@ def _orbit_course_rate(distance, radial, tangential, sin_phi):
     return (tangential + sin_phi * radial) / (distance * distance)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def desired_course_rate(distance, relative_speed, course_error_, standoff_radius):
     """Desired relative course rate, eq. (3.5) for r > 0 and eq. (3.6) at r = 0 [rad/s].
 
@@ -89,7 +89,7 @@ def desired_course_rate(distance, relative_speed, course_error_, standoff_radius
     return _orbit_course_rate(r, rv * cos_a, rv * sin_a, sin_phi)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def course_error_and_rate(x_r, y_r, v_x, v_y, standoff_radius):
     """chi_e of (3.4) with chi_d of (3.1), and chi_d' of (3.5)/(3.6), from the relative
     position (x_r, y_r) [m] and the relative velocity (v_x, v_y) = v_r (cos chi, sin chi) [m/s].
@@ -101,16 +101,17 @@ def course_error_and_rate(x_r, y_r, v_x, v_y, standoff_radius):
     r v_r cos a = x_r v_x + y_r v_y and r v_r sin a = x_r v_y - y_r v_x, so
     chi_e = <a - phi> is the argument of (cos a, sin a) rotated by -phi, and
     chi_e + phi = a in (3.5). At r = 0 (r < R_EPSILON): theta = chi, chi_e = 0, and (3.6).
-    r = sqrt(x_r^2 + y_r^2) (not hypot: the hot path of the simulators; finite for
-    |x_r|, |y_r| < 1e154 m).
+    r = sqrt(x_r^2 + y_r^2) and v_r = sqrt(v_x^2 + v_y^2) (not hypot, a libm call: the hot path
+    of the simulators, whose lane loops it would keep from vectorizing; finite for
+    |x_r|, |y_r|, |v_x|, |v_y| < 1e154).
     """
     r, radial, tangential, sin_phi, s, c = _course_error_terms(x_r, y_r, v_x, v_y, standoff_radius)
     if r < R_EPSILON:
-        return 0.0, 4.0 * math.hypot(v_x, v_y) / standoff_radius
-    return wrap_to_pi(math.atan2(s, c)), _orbit_course_rate(r, radial, tangential, sin_phi)
+        return 0.0, 4.0 * math.sqrt(v_x * v_x + v_y * v_y) / standoff_radius
+    return half_open(poly_atan2(s, c)), _orbit_course_rate(r, radial, tangential, sin_phi)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _course_error_terms(x_r, y_r, v_x, v_y, standoff_radius):
     """(r, r v_r cos a, r v_r sin a, sin phi, s, c) with a = chi - theta and chi_e = atan2(s, c)
     (``course_error_and_rate``); at r < R_EPSILON only r is meaningful."""
@@ -124,7 +125,7 @@ def _course_error_terms(x_r, y_r, v_x, v_y, standoff_radius):
             radial * cos_phi + tangential * sin_phi)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def course_error_half_tangent(x_r, y_r, v_x, v_y, standoff_radius):
     """|tan(chi_e / 2)| of (3.4) without trigonometry [-]: with chi_e = atan2(s, c) and
     rho = sqrt(s^2 + c^2), tan(chi_e / 2) = s / (rho + c) = (rho - c) / s (the half-angle
@@ -137,13 +138,13 @@ def course_error_half_tangent(x_r, y_r, v_x, v_y, standoff_radius):
     return (rho - c) / abs(s) if s != 0.0 else math.inf
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def lyapunov_distance(distance, standoff_radius):
     """Lyapunov function (3.2): V = (r - r_d)^2 [m^2]."""
     return (distance - standoff_radius) ** 2
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def lyapunov_distance_rate(distance, relative_speed, standoff_radius):
     """V' along the guidance law, eq. (3.3): -2 v_r (r - r_d)^2 (r + r_d) / (r^2 + r_d^2) [m^2/s]."""
     r, rd = distance, standoff_radius

@@ -40,7 +40,7 @@ _PI_BELOW = math.nextafter(math.pi, 0.0)
 _TWO_PI = 2.0 * math.pi
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def orbit_desired_heading(desired_course, airspeed, tx, ty):
     """Desired heading for a desired relative course, eq. (5.3) [rad].
 
@@ -70,7 +70,7 @@ def orbit_desired_heading(desired_course, airspeed, tx, ty):
     return wrap_to_pi(math.asin(s) + desired_course)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def orbit_relative_speed(clock_angle, airspeed, tx, ty):
     """Relative speed on the desired orbit, v_rd of eq. (5.4) [m/s].
 
@@ -153,7 +153,7 @@ def temporal_phase_table(standoff_radius, airspeed, tx, ty, n=DEFAULT_TABLE_SIZE
     return np.ascontiguousarray(lift, dtype=np.float64)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def temporal_phase(clock_angle, table):
     """Temporal phase tau(theta) of eq. (5.4), in [-pi, pi) [rad].
 
@@ -190,7 +190,7 @@ def temporal_phase(clock_angle, table):
     return max(lift, -math.pi)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def separation_error(tau_ahead, tau_self, desired_separation):
     """Temporal separation error, eq. (5.6): Delta tau_i = <tau_{i-1} - tau_i - tau_d> [rad].
 

@@ -106,14 +106,14 @@ def field_kind_id(kind):
 
 
 # --------------------------------------------------------------------------- tanh field (§6.4)
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _sech2_and_one_minus_tanh(s):
     """(sech^2 s, 1 - tanh s) for s >= 0, from e = e^(-2s): 4e/(1+e)^2 and 2e/(1+e)."""
     e = math.exp(-2.0 * s)
     return 4.0 * e / ((1.0 + e) * (1.0 + e)), 2.0 * e / (1.0 + e)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _tanh_radial_derivatives(f_max, alpha, beta, r):
     """(g'(r), g''(r)) of the tanh profile at r > 0 [fu/m], [fu/m^2]."""
     s = alpha * r ** beta
@@ -125,7 +125,7 @@ def _tanh_radial_derivatives(f_max, alpha, beta, r):
     return g1, g2
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def tanh_field_value(f_max, alpha, beta, dx, dy):
     """f = f_max [1 - tanh(alpha ||r - r_s||^beta)], Remark 6.1 / §6.4 [fu]; f(0) = f_max."""
     s = alpha * math.hypot(dx, dy) ** beta
@@ -133,7 +133,7 @@ def tanh_field_value(f_max, alpha, beta, dx, dy):
     return f_max * omt
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def tanh_field_gradient(f_max, alpha, beta, dx, dy):
     """Gradient (g'(r)/r) (dx, dy) of the §6.4 field [fu/m]; (0, 0) for r < SOURCE_RADIUS."""
     r = math.hypot(dx, dy)
@@ -144,7 +144,7 @@ def tanh_field_gradient(f_max, alpha, beta, dx, dy):
     return c * dx, c * dy
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def tanh_field_hessian(f_max, alpha, beta, dx, dy):
     """Hessian (h_xx, h_xy, h_yy) of the §6.4 field [fu/m^2]; isotropic limit near the source.
 
@@ -166,20 +166,20 @@ def tanh_field_hessian(f_max, alpha, beta, dx, dy):
 
 
 # --------------------------------------------------------------------------- Gaussian plume
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def gaussian_field_value(f_max, sigma, dx, dy):
     """f = f_max exp(-(dx^2 + dy^2) / (2 sigma^2)) [fu]; smooth everywhere."""
     return f_max * math.exp(-(dx * dx + dy * dy) / (2.0 * sigma * sigma))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def gaussian_field_gradient(f_max, sigma, dx, dy):
     """grad f = -f (dx, dy) / sigma^2 [fu/m]; zero at the source."""
     c = -gaussian_field_value(f_max, sigma, dx, dy) / (sigma * sigma)
     return c * dx, c * dy
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def gaussian_field_hessian(f_max, sigma, dx, dy):
     """H = f (d d^T / sigma^4 - I / sigma^2) [fu/m^2]; -f_max/sigma^2 I at the source."""
     f = gaussian_field_value(f_max, sigma, dx, dy)
@@ -189,14 +189,14 @@ def gaussian_field_hessian(f_max, sigma, dx, dy):
 
 
 # --------------------------------------------------------------------------- quadratic field
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def quadratic_field_value(f_max, hxx, hxy, hyy, dx, dy):
     """f = f_max + (h_xx dx^2 + 2 h_xy dx dy + h_yy dy^2)/2 [fu]."""
     return f_max + 0.5 * (hxx * dx * dx + 2.0 * hxy * dx * dy + hyy * dy * dy)
 
 
 # --------------------------------------------------------------------------- dispatch by kind
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def field_value(kind, params, dx, dy):
     """Field value f at offset (dx, dy) [m] from the source [fu]; NaN for an unknown kind."""
     if kind == FIELD_TANH:
@@ -211,7 +211,7 @@ def field_value(kind, params, dx, dy):
     return math.nan
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def field_gradient(kind, params, dx, dy):
     """Gradient (g_x, g_y) = grad f at offset (dx, dy) [fu/m]; NaN for an unknown kind."""
     if kind == FIELD_TANH:
@@ -227,7 +227,7 @@ def field_gradient(kind, params, dx, dy):
     return math.nan, math.nan
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def field_hessian(kind, params, dx, dy):
     """Hessian (h_xx, h_xy, h_yy) at offset (dx, dy) [fu/m^2]; NaN for an unknown kind."""
     if kind == FIELD_TANH:
@@ -241,7 +241,7 @@ def field_hessian(kind, params, dx, dy):
     return math.nan, math.nan, math.nan
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def symmetric_eigenvalues(hxx, hxy, hyy):
     """Eigenvalues (lambda_min, lambda_max) of the symmetric 2x2 matrix [[hxx, hxy], [hxy, hyy]]."""
     m = 0.5 * (hxx + hyy)
@@ -249,7 +249,7 @@ def symmetric_eigenvalues(hxx, hxy, hyy):
     return m - d, m + d
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def field_hessian_eigenvalues(kind, params, dx, dy):
     """Eigenvalues (lambda_min, lambda_max) of the Hessian: Assumption 6.3 asks
     -delta_1 <= lambda_min <= lambda_max <= -delta_2 < 0 [fu/m^2]."""

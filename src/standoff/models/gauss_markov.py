@@ -52,7 +52,7 @@ def stationary_covariance(a, b, intensity):
     return 0.5 * (p + p.T)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def linear_gaussian_step(state, noise, transition, noise_factor, out):
     """out = Phi state + G noise: one exact step of a sampled Gauss-Markov process.
 

@@ -17,7 +17,7 @@ from ..numerics import EPSILON, V_EPSILON, saturate, ufunc_twin
 _F8_4 = "float64(float64,float64,float64,float64)"
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def constrain_inputs(airspeed, heading_rate, min_airspeed, max_airspeed, max_heading_rate):
     """Input constraints (2.2): 0 < v_min <= v <= v_max and |u| <= w_max.
 
@@ -29,7 +29,7 @@ def constrain_inputs(airspeed, heading_rate, min_airspeed, max_airspeed, max_hea
     return v, saturate(heading_rate, max_heading_rate)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def unicycle_rates(airspeed, heading, heading_rate, wind_x, wind_y):
     """Kinematics (2.1) with wind, eq. (2.4): (x', y', psi') in [m/s], [rad/s].
 
@@ -40,7 +40,7 @@ def unicycle_rates(airspeed, heading, heading_rate, wind_x, wind_y):
             heading_rate)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def relative_velocity(airspeed, cos_heading, sin_heading, tx, ty):
     """Relative velocity of (2.5): (x_r', y_r') = (v cos psi - T_x, v sin psi - T_y) [m/s].
 
@@ -50,7 +50,7 @@ def relative_velocity(airspeed, cos_heading, sin_heading, tx, ty):
     return airspeed * cos_heading - tx, airspeed * sin_heading - ty
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def relative_velocity_and_gain(airspeed, cos_heading, sin_heading, tx, ty):
     """(v_x, v_y, lambda_u): the relative velocity (2.5) and lambda_u of (2.6) [m/s, m/s, -].
 
@@ -63,14 +63,14 @@ def relative_velocity_and_gain(airspeed, cos_heading, sin_heading, tx, ty):
     return vx, vy, lam
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def relative_rates(airspeed, heading, heading_rate, tx, ty):
     """Relative motion (2.5): x_r' = v cos psi - T_x, y_r' = v sin psi - T_y, psi' = u."""
     vx, vy = relative_velocity(airspeed, math.cos(heading), math.sin(heading), tx, ty)
     return vx, vy, heading_rate
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def relative_motion(airspeed, heading, tx, ty):
     """(v_r, chi, lambda_u) of eq. (2.6) from one evaluation of cos psi, sin psi.
 
@@ -82,7 +82,7 @@ def relative_motion(airspeed, heading, tx, ty):
     return math.hypot(vx, vy), math.atan2(vy, vx), lam
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def relative_speed(airspeed, heading, tx, ty):
     """Relative speed v_r of eq. (2.6) [m/s].
 
@@ -93,13 +93,13 @@ def relative_speed(airspeed, heading, tx, ty):
     return math.hypot(airspeed * math.cos(heading) - tx, airspeed * math.sin(heading) - ty)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def relative_course(airspeed, heading, tx, ty):
     """Relative course chi = arctan2(v sin psi - T_y, v cos psi - T_x), eq. (2.6) [rad]."""
     return math.atan2(airspeed * math.sin(heading) - ty, airspeed * math.cos(heading) - tx)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def course_rate_gain(airspeed, heading, tx, ty):
     """lambda_u(psi) = (v^2 - v (T_x cos psi + T_y sin psi)) / v_r^2, eq. (2.6) [-].
 
@@ -109,7 +109,7 @@ def course_rate_gain(airspeed, heading, tx, ty):
     return relative_motion(airspeed, heading, tx, ty)[2]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def polar_rates(relative_speed_, relative_course_, clock_angle, distance):
     """Polar form (2.7): (r', theta') = (v_r cos(chi - theta), v_r sin(chi - theta) / r).
 
@@ -120,7 +120,7 @@ def polar_rates(relative_speed_, relative_course_, clock_angle, distance):
             relative_speed_ * math.sin(d) / max(distance, EPSILON))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def heading_rate_lag(commanded_rate, heading_rate, lag_gain):
     """First-order heading-rate actuator of §3.4.2: psi'' = k5 (psi'_c - psi') [rad/s^2]."""
     return lag_gain * (commanded_rate - heading_rate)

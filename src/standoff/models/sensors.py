@@ -21,7 +21,7 @@ TIME_EPSILON = 1e-9
 TAKEN, DELIVERED = 0, 1
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def sensor_capacity(rate_hz, latency_s):
     """Ring-buffer slots needed: the samples of one latency in flight, plus the newest and one spare."""
     return int(math.ceil(latency_s * rate_hz)) + 2
@@ -36,7 +36,7 @@ def sensor_buffers(n_channels, rate_hz, latency_s):
     return np.full(cap, np.nan), np.zeros((cap, n_channels)), np.zeros(2, dtype=np.int64)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def in_windows(time, windows):
     """Whether time [s] lies in one of the half-open windows [start, end), windows: (m, 2) [s]."""
     for i in range(windows.shape[0]):
@@ -45,7 +45,7 @@ def in_windows(time, windows):
     return False
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def sample_and_hold(time, true_value, noise, stamps, values, counters, held,
                     rate_hz, latency_s, noise_std, dropout):
     """One call of a sampled sensor at engine time t [s]; returns whether `held` was updated.

@@ -22,7 +22,7 @@ from .gauss_markov import exact_discretization, linear_gaussian_step
 SINGER_AXIS = 3
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def limit_speed(vx, vy, max_speed):
     """(v_x, v_y) scaled down to |v| <= max_speed [m/s] (math.inf: no limit); direction kept."""
     speed = math.hypot(vx, vy)
@@ -32,13 +32,13 @@ def limit_speed(vx, vy, max_speed):
     return k * vx, k * vy
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def constant_velocity_step(x, y, vx, vy, dt):
     """Constant velocity: (x + v_x dt, y + v_y dt, v_x, v_y)."""
     return x + vx * dt, y + vy * dt, vx, vy
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def constant_turn_step(x, y, vx, vy, turn_rate, dt):
     """Exact constant-turn-rate step: the velocity rotates by omega dt, the target on its circle.
 
@@ -73,7 +73,7 @@ def singer_discretization(acceleration_std, maneuver_time_constant, dt):
     return exact_discretization(a, [0.0, 0.0, 1.0], 2.0 * alpha * acceleration_std ** 2, dt)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def singer_step(state, noise, transition, noise_factor, max_speed, out):
     """One exact Singer step (Singer 1970) of both axes, then the speed limit.
 
@@ -88,7 +88,7 @@ def singer_step(state, noise, transition, noise_factor, max_speed, out):
     out[1], out[SINGER_AXIS + 1] = limit_speed(out[1], out[SINGER_AXIS + 1], max_speed)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def waypoint_step(x, y, leg, waypoints, speed, loop, dt):
     """Follow a route at constant speed: (x, y, v_x, v_y, leg) after the step dt [s].
 
@@ -121,7 +121,7 @@ def waypoint_step(x, y, leg, waypoints, speed, loop, dt):
     return x, y, 0.0, 0.0, leg
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def moving_time(time, go_time, stop_time):
     """Time spent moving in [0, t] [s] for a cycle of go_time moving then stop_time stopped."""
     period = go_time + stop_time
@@ -129,7 +129,7 @@ def moving_time(time, go_time, stop_time):
     return cycles * go_time + min(time - cycles * period, go_time)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def stop_and_go_step(x, y, vx, vy, go_time, stop_time, time, dt):
     """Stop-and-go: velocity (v_x, v_y) for go_time, 0 for stop_time, repeating from t = 0.
 
@@ -141,7 +141,7 @@ def stop_and_go_step(x, y, vx, vy, go_time, stop_time, time, dt):
     return x + moved * vx, y + moved * vy, (vx if going else 0.0), (vy if going else 0.0)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def evasive_turn_rate(x, y, vx, vy, uav_x, uav_y, max_turn_rate, dt):
     """Turn rate [rad/s] of a target fleeing the UAV: toward the bearing away from it, limited.
 
@@ -153,7 +153,7 @@ def evasive_turn_rate(x, y, vx, vy, uav_x, uav_y, max_turn_rate, dt):
     return saturate(wrap_to_pi(away - math.atan2(vy, vx)) / dt, max_turn_rate)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def evasive_step(x, y, vx, vy, uav_x, uav_y, max_turn_rate, dt):
     """Evasive target: a `constant_turn_step` at the `evasive_turn_rate`; its speed is kept."""
     w = evasive_turn_rate(x, y, vx, vy, uav_x, uav_y, max_turn_rate, dt)

@@ -118,7 +118,7 @@ def dryden_filters(intensity, scale_length, airspeed, dt):
     return DrydenDiscretization(phi, intensity * g, c, intensity * p0, float(dt))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def dryden_step(state, noise, transition, noise_factor, output, out_state):
     """One exact step of the Dryden filters (MIL-F-8785C): x[k+1] = Phi x[k] + G n[k].
 
@@ -134,7 +134,7 @@ def dryden_step(state, noise, transition, noise_factor, output, out_state):
     return u, v
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def dryden_series(noise, transition, noise_factor, output, initial_factor):
     """Batched driver: (u, v) of B independent Dryden runs, (T, B, 2) [m/s].
 
@@ -171,7 +171,7 @@ def sample_dryden(filters, n_steps, rng):
     return out[:, 0], out[:, 1]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def turbulence_in_frame(longitudinal, lateral, axis_direction):
     """(W_x, W_y) [m/s] of turbulence components (u, v) on an axis at angle axis_direction [rad].
 
@@ -182,7 +182,7 @@ def turbulence_in_frame(longitudinal, lateral, axis_direction):
     return c * longitudinal - s * lateral, s * longitudinal + c * lateral
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def discrete_gust_profile(distance, amplitude, length, hold):
     """Discrete gust (MIL-F-8785C): V_m / 2 (1 - cos(pi x / d_m)) for 0 <= x <= d_m [m/s].
 
@@ -199,7 +199,7 @@ def discrete_gust_profile(distance, amplitude, length, hold):
     return 0.5 * amplitude * (1.0 - math.cos(math.pi * distance / length))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def discrete_gust(time, airspeed, start_time, amplitude, length, direction, hold):
     """(W_x, W_y) [m/s] of a discrete gust (MIL-F-8785C) met at start_time [s] and flown at V.
 
@@ -210,7 +210,7 @@ def discrete_gust(time, airspeed, start_time, amplitude, length, direction, hold
     return m * math.cos(direction), m * math.sin(direction)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def drifting_wind(time, wind_x, wind_y, turn_rate, ramp_rate):
     """(W_x, W_y) [m/s]: a mean wind that turns at turn_rate [rad/s] and ramps at ramp_rate [m/s^2].
 

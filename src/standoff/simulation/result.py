@@ -16,7 +16,7 @@ import numpy as np
 LATE_FRACTION = 0.8
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def late_start(n_steps):
     """First step index of the late window (``LATE_FRACTION``)."""
     return int(math.ceil(LATE_FRACTION * n_steps))

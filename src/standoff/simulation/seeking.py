@@ -160,7 +160,7 @@ M_SEPARATION_MAX = 19       # max |Delta tau_i|, last 20 % (spaced followers; el
 M_COUNT = 20
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _source_velocity_used(state, p):
     """(v_sx_hat, v_sy_hat) the laws use, by P_VELOCITY_MODE [m/s]."""
     mode = int(p[P_VELOCITY_MODE])
@@ -171,7 +171,7 @@ def _source_velocity_used(state, p):
     return 0.0, 0.0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _acting_leader(p, t):
     """Index of the UAV that leads at step start time t [s]: 0, or the successor once the
     leader is lost (t >= t_loss)."""
@@ -180,13 +180,13 @@ def _acting_leader(p, t):
     return 0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _is_lost(leader, i):
     """True for UAV i frozen by the leader loss (the old leader 0, once another UAV leads)."""
     return i == 0 and leader != 0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _closed_loop(state, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, sig, out):
     """One evaluation of the closed loop at ``state`` (N, S_COUNT) with UAV ``leader`` leading.
 
@@ -318,7 +318,7 @@ def _closed_loop(state, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, 
     sig[0, R_LEADER_RELATIVE_SPEED] = v1r
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _update_metrics(sig, p, t, half, late, m):
     """Fold the signals of one step (start time t [s]) into the streaming metrics ``m``
     (N, M_COUNT). Leader quantities are the acting leader's (row-0 ``R_LEADER_*`` signals)."""
@@ -372,7 +372,7 @@ def _update_metrics(sig, p, t, half, late, m):
             m[0, M_VELOCITY_INSIDE] += 1.0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _hand_over(state, noise, p, leader):
     """Leader loss, at the first step of the new leader: f_hat restarts at the successor's
     measured reading (the start's rule), v_s_hat carries over (module docstring)."""
@@ -382,7 +382,7 @@ def _hand_over(state, noise, p, leader):
                                     state[leader, S_Y] - state[0, S_SOURCE_Y]) + noise[leader]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail):
     """Integrate one run in place; returns its exit status. ``fail`` = (time, UAV, component)."""
     n = state.shape[0]
@@ -441,7 +441,7 @@ def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail
     return STATUS_OK
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, error_model="numpy", parallel=True)
 def simulate_seeking_batch(state, params, table, seeds, dt, n_steps, record_every, rec, metrics,
                            status, fail):
     """Integrate B independent runs in parallel, in place.

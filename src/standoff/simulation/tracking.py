@@ -42,7 +42,7 @@ from collections import namedtuple
 import numba as nb
 import numpy as np
 
-from ..analysis.tracking import course_error_decay_rate
+from ..analysis.tracking import HALF_TAN_FLOOR, course_error_decay_rate
 from ..control.actuator import (STANDARD_GRAVITY, bank_command, coordinated_turn_rate,
                                first_order_lag_rate)
 from ..control.airspeed import follower_airspeed
@@ -56,10 +56,10 @@ from ..guidance.temporal_phase import (orbit_desired_heading_u, separation_error
 from ..models.kinematics import (constrain_inputs, heading_rate_lag, relative_velocity,
                                  relative_velocity_and_gain)
 from ..models.sensors import sample_and_hold, sensor_capacity
-from ..numerics import wrap_to_pi
+from ..numerics import poly_sincos, wrap_to_pi
 from .features import Features, on
 from .result import Signal, SimulationResult, failure_records, late_start
-from .rk4 import all_finite, report_nonfinite, rk4_stage, rk4_update, run_seeds  # noqa: F401
+from .rk4 import all_finite, rk4_stage, rk4_update, run_seeds  # noqa: F401
 from ..models.target_motion import evasive_step
 from .target import target_velocity_change
 from .wind import wind_disturbance
@@ -144,6 +144,14 @@ R_THREAT_ANGLE, R_HEADING_ERROR, R_ACTIVE, R_HEADING_RATE_COMMAND = 17, 18, 19, 
 R_WIND_X, R_WIND_Y, R_BANK, R_MEASURED_X, R_MEASURED_Y = 21, 22, 23, 24, 25
 R_COUNT = 26
 
+# --- the heading and airspeed laws' commands, per row (before the input constraints (2.2)) ---
+C_AIRSPEED, C_HEADING_RATE = 0, 1
+C_COUNT = 2
+
+# --- the true moving-target velocity T and the wind W of a step, per row [m/s] ----------------
+E_TX, E_TY, E_WX, E_WY = 0, 1, 2, 3
+E_COUNT = 4
+
 # --- per-step changes of the world (wind, target velocity), per run --------------------------
 D_WIND_X, D_WIND_Y, D_TARGET_X, D_TARGET_Y = 0, 1, 2, 3
 D_COUNT = 4
@@ -169,37 +177,35 @@ M_STEPS = 16                # steps simulated
 M_CONTROL_EFFORT = 17       # integral of u^2 dt, u the applied heading rate [rad^2/s]
 M_COUNT = 18
 
-#: Below this |chi_e| [rad] the course error is rounding noise (~1e-14 once converged); the
-#: Lemma 3.3 ratio, whose envelope keeps shrinking as exp(-k2 t), is not evaluated there.
-CHI_E_FLOOR = 1e-9
-HALF_TAN_FLOOR = math.tan(0.5 * CHI_E_FLOOR)   # |tan(chi_e / 2)| at |chi_e| = CHI_E_FLOOR
-
 
 # The helpers of the step loop below are compiled with ``_nrt=False`` (no reference counting):
-# they only read and write arrays owned by ``_simulate_run`` and allocate nothing. With it, Numba
+# they only read and write arrays owned by ``_simulate_block`` and allocate nothing. With it, Numba
 # wraps every call in an atomic incref/decref of each array argument: measured, those atomics took
 # ~35 % of a ch3.s1 run (21.6 -> 13.4 ms single run, 2026-12-13, docs/performance.md).
 # ``_nrt`` is a private Numba option (tested on 0.68; pyproject.toml bounds Numba below 0.70).
 
 
 # The kernel advances a *block* of rows in lockstep: the N UAVs of one run, or, with the "lanes"
-# feature, one UAV of each of up to LANES single-UAV runs. Block arrays are (row, component), and
-# p (rows, P_COUNT) holds each row's run parameters. Each stage runs one loop over the rows (the
-# laws, then the rates); with lanes the LANES independent rows give the core independent work to
-# overlap. A row's arithmetic never depends on the other rows of a lane block, so a run gives the
-# same bits in any block and lane (tested).
+# feature, one UAV of each of up to LANES single-UAV runs. Block arrays are (component, row), so
+# that each component of the rows is contiguous and LLVM vectorizes the loops over the rows (4
+# rows per AVX2 instruction); p (P_COUNT, rows) holds each row's run parameters, the law's
+# parameter rows are (row, K). A row's arithmetic never depends on the other rows of a lane
+# block, and the transcendental functions are the branch-free ``numerics.poly_*``, so a run gives
+# the same bits in any block and lane, vectorized or not (tested). The step loop's helpers are
+# ``forceinline``: called, their ~20 array arguments each took a single run from 13.4 to 23 ms.
 
-#: Runs advanced in lockstep by one thread when the batch allows it (``lane_eligible``).
-LANES = 16
+#: Runs advanced in lockstep by one thread when the batch allows it (``lane_eligible``); 16, 32
+#: and 64 measured 5.7, 6.0 and 7.0e6 steps/s on one thread (lattice, 2026-12-18).
+LANES = 64
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _uav_active(F, p, i, t):
     """False once UAV i is lost (fault injection); a lost UAV keeps its last state."""
-    return not (on(F, "loss") and p[i, P_LOSS_UAV] == i and t >= p[i, P_LOSS_TIME])
+    return not (on(F, "loss") and p[P_LOSS_UAV, i] == i and t >= p[P_LOSS_TIME, i])
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _ahead(F, p, i, t):
     """Index of the nearest active UAV ahead of i in the leader-follower chain; -1 for a leader
     (and for every row of a lane block: its rows are different runs)."""
@@ -211,150 +217,173 @@ def _ahead(F, p, i, t):
     return j
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _assumed_velocity(F, p, state, i):
     """(T_x, T_y) UAV i's laws use: the observer's bounded estimate (3.26) or the assumed T."""
-    if on(F, "observer") and p[i, P_OBSERVER] > 0.5:
-        return (bounded_estimate(state[i, S_PHIX], p[i, P_TSTAR]),
-                bounded_estimate(state[i, S_PHIY], p[i, P_TSTAR]))
-    return p[i, P_TX_ASSUMED], p[i, P_TY_ASSUMED]
+    if on(F, "observer") and p[P_OBSERVER, i] > 0.5:
+        return (bounded_estimate(state[S_PHIX, i], p[P_TSTAR, i]),
+                bounded_estimate(state[S_PHIY, i], p[P_TSTAR, i]))
+    return p[P_TX_ASSUMED, i], p[P_TY_ASSUMED, i]
 
 
-@nb.njit(cache=True, _nrt=False)
-def _commands(F, state, meas, cs, p, tables, runs, t, law, lp, v_out, u_out, i):
+@nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
+def _commands(F, state, meas, cs, p, tables, runs, t, law, lp, cmd, i):
     """Evaluate the laws of row i: airspeed (5.8)-(5.9) then the heading law.
 
-    ``meas`` (rows, 2) holds the measured relative positions the laws see (the rows ahead of i
-    included), ``cs`` (rows, 2) cos psi, sin psi of the state, ``law`` the heading law's command
+    ``meas`` (2, rows) holds the measured relative positions the laws see (the rows ahead of i
+    included), ``cs`` (2, rows) cos psi, sin psi of the state, ``law`` the heading law's command
     and ``lp`` (rows, K) its parameter rows; ``tables[runs[i]]`` is row i's temporal-phase table.
-    Writes the commanded airspeed ``v_out[i]`` and heading rate ``u_out[i]`` (before (2.2)).
+    Writes the commanded airspeed and heading rate ``cmd[:, i]`` (before (2.2)).
     With ``P_DIRECTION`` = -1 the law sees the mirror image (y, psi, T_y negated) and its command
     is negated; with +1 the products are exact, so the counter-clockwise case is unchanged.
     """
-    v_out[i] = p[i, P_AIRSPEED]
-    d = p[i, P_DIRECTION]
-    if on(F, "temporal") and p[i, P_AIRSPEED_LAW] == AIRSPEED_TEMPORAL:
+    v = p[P_AIRSPEED, i]
+    d = p[P_DIRECTION, i]
+    if on(F, "temporal") and p[P_AIRSPEED_LAW, i] == AIRSPEED_TEMPORAL:
         j = _ahead(F, p, i, t)
         if j >= 0:
             table = tables[runs[i]]
-            tau_j = temporal_phase(math.atan2(d * meas[j, 1], meas[j, 0]), table)
-            tau_i = temporal_phase(math.atan2(d * meas[i, 1], meas[i, 0]), table)
-            dtau = separation_error(tau_j, tau_i, p[i, P_SEPARATION])
-            v_out[i] = follower_airspeed(p[i, P_AIRSPEED], p[i, P_AIRSPEED_MARGIN], dtau,
-                                         math.hypot(meas[j, 0], meas[j, 1]),
-                                         math.hypot(meas[i, 0], meas[i, 1]),
-                                         p[i, P_STANDOFF_RADIUS])
+            tau_j = temporal_phase(math.atan2(d * meas[1, j], meas[0, j]), table)
+            tau_i = temporal_phase(math.atan2(d * meas[1, i], meas[0, i]), table)
+            dtau = separation_error(tau_j, tau_i, p[P_SEPARATION, i])
+            v = follower_airspeed(p[P_AIRSPEED, i], p[P_AIRSPEED_MARGIN, i], dtau,
+                                         math.hypot(meas[0, j], meas[1, j]),
+                                         math.hypot(meas[0, i], meas[1, i]),
+                                         p[P_STANDOFF_RADIUS, i])
     tx, ty = _assumed_velocity(F, p, state, i)
-    obs = Observation(meas[i, 0], d * meas[i, 1], d * state[i, S_PSI], cs[i, 0], d * cs[i, 1],
-                      v_out[i], tx, d * ty, t, p[i, P_STANDOFF_RADIUS],
-                      p[i, P_MAX_HEADING_RATE], p[i, P_THREAT_RADIUS])
-    u_out[i] = d * call_command(law, obs, lp[i])
+    obs = Observation(meas[0, i], d * meas[1, i], d * state[S_PSI, i], cs[0, i], d * cs[1, i],
+                      v, tx, d * ty, t, p[P_STANDOFF_RADIUS, i],
+                      p[P_MAX_HEADING_RATE, i], p[P_THREAT_RADIUS, i])
+    cmd[C_AIRSPEED, i] = v
+    cmd[C_HEADING_RATE, i] = d * call_command(law, obs, lp[i])
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _bank_angle(state, i, u, v, p):
     """Bank phi [rad] of row i in effect with [actuator]: the roll state, or with
     roll_time_constant = 0 the bank command phi_c = atan(V u / g) of the constrained command u."""
-    if p[i, P_ROLL_TIME_CONSTANT] > 0.0:
-        return state[i, S_BANK]
-    return bank_command(u, v, p[i, P_MAX_BANK])
+    if p[P_ROLL_TIME_CONSTANT, i] > 0.0:
+        return state[S_BANK, i]
+    return bank_command(u, v, p[P_MAX_BANK, i])
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _applied_airspeed(F, state, i, v, p):
     """Airspeed [m/s] row i flies: the airspeed state with an [actuator] airspeed response,
     else the constrained command ``v`` itself."""
-    if on(F, "airspeed_lag") and p[i, P_AIRSPEED_TIME_CONSTANT] > 0.0:
-        return state[i, S_AIRSPEED]
+    if on(F, "airspeed_lag") and p[P_AIRSPEED_TIME_CONSTANT, i] > 0.0:
+        return state[S_AIRSPEED, i]
     return v
 
 
-@nb.njit(cache=True, _nrt=False)
-def _rates(F, state, meas, cs, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, wind_x, wind_y, out, i):
-    """d state / dt of row i (into out[i]): (2.5), the lag of §3.4.2, the observer (3.27)-(3.28).
+@nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
+def _rates(F, state, meas, cs, cmd, p, t, env, out, i):
+    """d state / dt of row i (into out[:, i]): (2.5), the lag of §3.4.2, the observer
+    (3.27)-(3.28).
 
-    (ttrue_x, ttrue_y) (rows,) is the true T, (wind_x, wind_y) the wind of this step [m/s]: the
-    target's inertial velocity is T + W. The commanded (v, u) pass through the input constraints
-    (2.2) here, the one place where they act. A lost UAV is frozen (zero rates).
+    ``env`` (E_COUNT, rows) holds the true T and the wind W of this step [m/s]: the target's
+    inertial velocity is T + W. The commanded (v, u) pass through the input constraints
+    (2.2) here, the one place where they act. A lost UAV is frozen (zero rates). A component
+    that row i's parts do not move is not written: it stays 0 from ``_simulate_block``.
     """
-    for c in range(S_COUNT):
-        out[i, c] = 0.0
     if not _uav_active(F, p, i, t):
+        for c in range(S_COUNT):
+            out[c, i] = 0.0
         return
-    v_c, u = constrain_inputs(v_cmd[i], u_cmd[i], p[i, P_MIN_AIRSPEED], p[i, P_MAX_AIRSPEED],
-                              p[i, P_MAX_HEADING_RATE])
+    v_c, u = constrain_inputs(cmd[C_AIRSPEED, i], cmd[C_HEADING_RATE, i], p[P_MIN_AIRSPEED, i],
+                              p[P_MAX_AIRSPEED, i], p[P_MAX_HEADING_RATE, i])
     v = _applied_airspeed(F, state, i, v_c, p)
-    if on(F, "airspeed_lag") and p[i, P_AIRSPEED_TIME_CONSTANT] > 0.0:   # (v_c - v) / tau_v
-        out[i, S_AIRSPEED] = first_order_lag_rate(v, v_c, p[i, P_AIRSPEED_TIME_CONSTANT],
+    if on(F, "airspeed_lag") and p[P_AIRSPEED_TIME_CONSTANT, i] > 0.0:   # (v_c - v) / tau_v
+        out[S_AIRSPEED, i] = first_order_lag_rate(v, v_c, p[P_AIRSPEED_TIME_CONSTANT, i],
                                                   math.inf)
-    out[i, S_X], out[i, S_Y] = relative_velocity(v, cs[i, 0], cs[i, 1], ttrue_x[i], ttrue_y[i])
-    if on(F, "actuator") and p[i, P_ACTUATOR] > 0.0:
+    out[S_X, i], out[S_Y, i] = relative_velocity(v, cs[0, i], cs[1, i], env[E_TX, i], env[E_TY, i])
+    if on(F, "actuator") and p[P_ACTUATOR, i] > 0.0:
         phi = _bank_angle(state, i, u, v, p)
-        out[i, S_PSI] = coordinated_turn_rate(phi, v)
-        if p[i, P_ROLL_TIME_CONSTANT] > 0.0:
-            out[i, S_BANK] = first_order_lag_rate(phi, bank_command(u, v, p[i, P_MAX_BANK]),
-                                                  p[i, P_ROLL_TIME_CONSTANT],
-                                                  p[i, P_MAX_ROLL_RATE])
-    elif on(F, "lag") and p[i, P_LAG] > 0.0:
-        out[i, S_PSI] = state[i, S_PSI_RATE]
-        out[i, S_PSI_RATE] = heading_rate_lag(u, state[i, S_PSI_RATE], p[i, P_LAG])
+        out[S_PSI, i] = coordinated_turn_rate(phi, v)
+        if p[P_ROLL_TIME_CONSTANT, i] > 0.0:
+            out[S_BANK, i] = first_order_lag_rate(phi, bank_command(u, v, p[P_MAX_BANK, i]),
+                                                  p[P_ROLL_TIME_CONSTANT, i],
+                                                  p[P_MAX_ROLL_RATE, i])
+    elif on(F, "lag") and p[P_LAG, i] > 0.0:
+        out[S_PSI, i] = state[S_PSI_RATE, i]
+        out[S_PSI_RATE, i] = heading_rate_lag(u, state[S_PSI_RATE, i], p[P_LAG, i])
     else:
-        out[i, S_PSI] = u
-    if on(F, "observer") and p[i, P_OBSERVER] > 0.5:
-        dx, dy, dpx, dpy = observer_rates(v, state[i, S_PSI], meas[i, 0], meas[i, 1],
-                                          state[i, S_XHAT], state[i, S_YHAT], state[i, S_PHIX],
-                                          state[i, S_PHIY], p[i, P_K3], p[i, P_K4],
-                                          p[i, P_GAMMA], p[i, P_TSTAR])
-        out[i, S_XHAT] = dx
-        out[i, S_YHAT] = dy
-        if not (on(F, "stale") and p[i, P_STALE_START] >= 0.0
-                and p[i, P_STALE_START] <= t < p[i, P_STALE_END]):
-            out[i, S_PHIX] = dpx      # stale-estimate fault: phi_hat, hence T_hat, held
-            out[i, S_PHIY] = dpy
-    out[i, S_TGTX] = ttrue_x[i] + wind_x[i]
-    out[i, S_TGTY] = ttrue_y[i] + wind_y[i]
+        out[S_PSI, i] = u
+    if on(F, "observer") and p[P_OBSERVER, i] > 0.5:
+        dx, dy, dpx, dpy = observer_rates(v, state[S_PSI, i], meas[0, i], meas[1, i],
+                                          state[S_XHAT, i], state[S_YHAT, i], state[S_PHIX, i],
+                                          state[S_PHIY, i], p[P_K3, i], p[P_K4, i],
+                                          p[P_GAMMA, i], p[P_TSTAR, i])
+        out[S_XHAT, i] = dx
+        out[S_YHAT, i] = dy
+        stale = (on(F, "stale") and p[P_STALE_START, i] >= 0.0
+                 and p[P_STALE_START, i] <= t < p[P_STALE_END, i])
+        out[S_PHIX, i] = 0.0 if stale else dpx    # stale-estimate fault: phi_hat, hence T_hat,
+        out[S_PHIY, i] = 0.0 if stale else dpy    # held
+    out[S_TGTX, i] = env[E_TX, i] + env[E_WX, i]
+    out[S_TGTY, i] = env[E_TY, i] + env[E_WY, i]
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _evasive_target_step(F, state, p, t, vx, vy, dt):
     """One exact `evasive_step` of the target away from the nearest flying UAV at t.
 
     Returns (mean v_x, mean v_y) over the step (displacement / dt) and the velocity after it
     [m/s]. The target's inertial position is the state's (x_t, y_t), a UAV's is x_r + x_t.
     """
-    x, y = state[0, S_TGTX], state[0, S_TGTY]
+    x, y = state[S_TGTX, 0], state[S_TGTY, 0]
     best, ux, uy = math.inf, x, y
-    for i in range(state.shape[0]):
+    for i in range(state.shape[1]):
         if _uav_active(F, p, i, t):
-            d = math.hypot(state[i, S_X], state[i, S_Y])
+            d = math.hypot(state[S_X, i], state[S_Y, i])
             if d < best:
-                best, ux, uy = d, state[i, S_X] + x, state[i, S_Y] + y
-    nx, ny, nvx, nvy = evasive_step(x, y, vx, vy, ux, uy, p[0, P_EVASIVE_RATE], dt)
+                best, ux, uy = d, state[S_X, i] + x, state[S_Y, i] + y
+    nx, ny, nvx, nvy = evasive_step(x, y, vx, vy, ux, uy, p[P_EVASIVE_RATE, 0], dt)
     return (nx - x) / dt, (ny - y) / dt, nvx, nvy
 
 
-@nb.njit(cache=True, _nrt=False)
-def _closed_loop(F, state, meas, noise, cs, p, tables, runs, t, ttrue_x, ttrue_y, wind_x, wind_y,
-                 measure, evaluate, law, lp, v_cmd, u_cmd, out):
-    """One RK4 stage, row by row in one loop: cos psi, sin psi (``cs``, shared by the laws,
-    the rates and the step's record), the measurement (``measure``: state + the step's noise), the
-    laws (``evaluate``; else the held commands) and the rates into ``out``."""
-    for i in range(state.shape[0]):
-        psi = state[i, S_PSI]
-        cs[i, 0] = math.cos(psi)
-        cs[i, 1] = math.sin(psi)
+@nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
+def _closed_loop(F, state, meas, noise, cs, p, tables, runs, t, env, measure, evaluate, law, lp,
+                 cmd, out):
+    """One RK4 stage of every row: cos psi, sin psi (``cs``, shared by the laws, the rates and
+    the step's record), the measurement (``measure``: state + the step's noise), the laws
+    (``evaluate``; else the held commands ``cmd``) and the rates into ``out``.
+
+    A lane block runs one loop over the rows per part, each reading a few arrays and writing
+    one: LLVM vectorizes each (the laws' and the rates' too, for a law written as docs/laws.md
+    says) with few run-time alias checks and no masked stores. The few UAVs of one run take one
+    loop, part after part per row: a vector loop's set-up would cost them more than it saves.
+    A row reads only its own column, and the temporal-separation law of row i the measurement of
+    the row ahead, so both orders give every row the bits it would give alone."""
+    n = state.shape[1]
+    lanes = on(F, "lanes")
+    for i in range(n if lanes else 0):
+        cs[1, i], cs[0, i] = poly_sincos(state[S_PSI, i])
+    for i in range(n if lanes and measure else 0):
+        _measure(state, noise, meas, i)
+    for i in range(n if lanes and evaluate else 0):
+        _commands(F, state, meas, cs, p, tables, runs, t, law, lp, cmd, i)
+    for i in range(n if lanes else 0):
+        _rates(F, state, meas, cs, cmd, p, t, env, out, i)
+    for i in range(0 if lanes else n):
+        cs[1, i], cs[0, i] = poly_sincos(state[S_PSI, i])
         if measure:
-            meas[i, 0] = state[i, S_X] + noise[i, 0]
-            meas[i, 1] = state[i, S_Y] + noise[i, 1]
+            _measure(state, noise, meas, i)
         if evaluate:
-            _commands(F, state, meas, cs, p, tables, runs, t, law, lp, v_cmd, u_cmd, i)
-        _rates(F, state, meas, cs, v_cmd, u_cmd, p, t, ttrue_x, ttrue_y, wind_x, wind_y, out, i)
+            _commands(F, state, meas, cs, p, tables, runs, t, law, lp, cmd, i)
+        _rates(F, state, meas, cs, cmd, p, t, env, out, i)
 
 
-@nb.njit(cache=True, _nrt=False)
-def _record(F, state, meas, cs, v_cmd, u_cmd, p, tables, runs, t, t_next, ttrue_x, ttrue_y,
-            wind_x, wind_y, full, last, half, out):
-    """Signals of every row at time t (``out`` is (rows, R_COUNT)).
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
+def _measure(state, noise, meas, i):
+    """Row i's measured relative position: the state plus this step's noise [m]."""
+    meas[0, i] = state[S_X, i] + noise[0, i]
+    meas[1, i] = state[S_Y, i] + noise[1, i]
+
+
+@nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
+def _record(F, state, meas, cs, cmd, p, tables, runs, t, t_next, env, full, last, half, out):
+    """Signals of every row at time t (``out`` is (R_COUNT, rows)).
 
     ``full`` False (metrics only, no history kept) fills just what ``_update_metrics`` and
     ``_count_crossings`` read: distance, course error, heading rate, airspeed, activity and,
@@ -368,66 +397,66 @@ def _record(F, state, meas, cs, v_cmd, u_cmd, p, tables, runs, t, t_next, ttrue_
     of the mirrored frame with ``P_DIRECTION`` = -1 (the frame the airspeed law (5.8)-(5.9)
     works in).
     """
-    n = state.shape[0]
+    n = state.shape[1]
     for i in range(n):
-        x, y, rd = state[i, S_X], state[i, S_Y], p[i, P_STANDOFF_RADIUS]
-        v, u = constrain_inputs(v_cmd[i], u_cmd[i], p[i, P_MIN_AIRSPEED], p[i, P_MAX_AIRSPEED],
-                                p[i, P_MAX_HEADING_RATE])
+        x, y, rd = state[S_X, i], state[S_Y, i], p[P_STANDOFF_RADIUS, i]
+        v, u = constrain_inputs(cmd[C_AIRSPEED, i], cmd[C_HEADING_RATE, i], p[P_MIN_AIRSPEED, i],
+                                p[P_MAX_AIRSPEED, i], p[P_MAX_HEADING_RATE, i])
         v = _applied_airspeed(F, state, i, v, p)
-        if on(F, "actuator") and p[i, P_ACTUATOR] > 0.0:
-            out[i, R_BANK] = _bank_angle(state, i, u, v, p)
-            u = coordinated_turn_rate(out[i, R_BANK], v)
-        elif on(F, "lag") and p[i, P_LAG] > 0.0:
-            u = state[i, S_PSI_RATE]
-        out[i, R_HEADING_RATE] = u
-        out[i, R_AIRSPEED] = v
-        out[i, R_DISTANCE] = math.hypot(x, y)
-        vx, vy = relative_velocity(v, cs[i, 0], cs[i, 1], ttrue_x[i], ttrue_y[i])
+        if on(F, "actuator") and p[P_ACTUATOR, i] > 0.0:
+            out[R_BANK, i] = _bank_angle(state, i, u, v, p)
+            u = coordinated_turn_rate(out[R_BANK, i], v)
+        elif on(F, "lag") and p[P_LAG, i] > 0.0:
+            u = state[S_PSI_RATE, i]
+        out[R_HEADING_RATE, i] = u
+        out[R_AIRSPEED, i] = v
+        out[R_DISTANCE, i] = math.hypot(x, y)
+        vx, vy = relative_velocity(v, cs[0, i], cs[1, i], env[E_TX, i], env[E_TY, i])
         if full or last or not _uav_active(F, p, i, t_next):
-            out[i, R_COURSE_ERROR] = course_error_and_rate(x, y, vx, vy, rd)[0]
-        if on(F, "decay") and p[i, P_DECAY_RATE] > 0.0:
+            out[R_COURSE_ERROR, i] = course_error_and_rate(x, y, vx, vy, rd)[0]
+        if on(F, "decay") and p[P_DECAY_RATE, i] > 0.0:
             half[i] = course_error_half_tangent(x, y, vx, vy, rd)
-        out[i, R_ACTIVE] = 1.0 if _uav_active(F, p, i, t) else 0.0
-        if not (full or (on(F, "separation") and p[i, P_SEPARATION] != 0.0)):
+        out[R_ACTIVE, i] = 1.0 if _uav_active(F, p, i, t) else 0.0
+        if not (full or (on(F, "separation") and p[P_SEPARATION, i] != 0.0)):
             continue
         table = tables[runs[i]]
-        theta = math.atan2(p[i, P_DIRECTION] * y, x)
-        out[i, R_CLOCK_ANGLE] = theta
-        out[i, R_TEMPORAL_PHASE] = temporal_phase(theta, table) if table.shape[0] > 1 else theta
+        theta = math.atan2(p[P_DIRECTION, i] * y, x)
+        out[R_CLOCK_ANGLE, i] = theta
+        out[R_TEMPORAL_PHASE, i] = temporal_phase(theta, table) if table.shape[0] > 1 else theta
         if not full:
             continue
         tx, ty = _assumed_velocity(F, p, state, i)
-        psi = wrap_to_pi(state[i, S_PSI])
-        out[i, R_X] = x
-        out[i, R_Y] = y
-        out[i, R_PSI] = psi
-        out[i, R_HEADING_RATE_COMMAND] = u_cmd[i]
-        out[i, R_THAT_X] = tx
-        out[i, R_THAT_Y] = ty
-        out[i, R_T_X] = ttrue_x[i]
-        out[i, R_T_Y] = ttrue_y[i]
-        out[i, R_WIND_X] = wind_x[i]
-        out[i, R_WIND_Y] = wind_y[i]
-        out[i, R_MEASURED_X] = meas[i, 0]
-        out[i, R_MEASURED_Y] = meas[i, 1]
-        out[i, R_TGT_X] = state[i, S_TGTX]
-        out[i, R_TGT_Y] = state[i, S_TGTY]
-        out[i, R_THREAT_ANGLE] = threat_angle(x, y, psi)
-        out[i, R_HEADING_ERROR] = wrap_to_pi(psi - desired_course(x, y, psi, rd))
+        psi = wrap_to_pi(state[S_PSI, i])
+        out[R_X, i] = x
+        out[R_Y, i] = y
+        out[R_PSI, i] = psi
+        out[R_HEADING_RATE_COMMAND, i] = cmd[C_HEADING_RATE, i]
+        out[R_THAT_X, i] = tx
+        out[R_THAT_Y, i] = ty
+        out[R_T_X, i] = env[E_TX, i]
+        out[R_T_Y, i] = env[E_TY, i]
+        out[R_WIND_X, i] = env[E_WX, i]
+        out[R_WIND_Y, i] = env[E_WY, i]
+        out[R_MEASURED_X, i] = meas[0, i]
+        out[R_MEASURED_Y, i] = meas[1, i]
+        out[R_TGT_X, i] = state[S_TGTX, i]
+        out[R_TGT_Y, i] = state[S_TGTY, i]
+        out[R_THREAT_ANGLE, i] = threat_angle(x, y, psi)
+        out[R_HEADING_ERROR, i] = wrap_to_pi(psi - desired_course(x, y, psi, rd))
     for i in range(n if on(F, "separation") else 0):   # else they stay 0
-        out[i, R_SEPARATION_ERROR] = 0.0
-        out[i, R_SPATIAL_ERROR] = 0.0
+        out[R_SEPARATION_ERROR, i] = 0.0
+        out[R_SPATIAL_ERROR, i] = 0.0
         j = _ahead(F, p, i, t)
-        if j >= 0 and p[i, P_SEPARATION] != 0.0 and _uav_active(F, p, i, t):
-            out[i, R_SEPARATION_ERROR] = separation_error(
-                out[j, R_TEMPORAL_PHASE], out[i, R_TEMPORAL_PHASE], p[i, P_SEPARATION])
-            out[i, R_SPATIAL_ERROR] = separation_error(out[j, R_CLOCK_ANGLE], out[i, R_CLOCK_ANGLE],
-                                                       p[i, P_SEPARATION])
+        if j >= 0 and p[P_SEPARATION, i] != 0.0 and _uav_active(F, p, i, t):
+            out[R_SEPARATION_ERROR, i] = separation_error(
+                out[R_TEMPORAL_PHASE, j], out[R_TEMPORAL_PHASE, i], p[P_SEPARATION, i])
+            out[R_SPATIAL_ERROR, i] = separation_error(out[R_CLOCK_ANGLE, j], out[R_CLOCK_ANGLE, i],
+                                                       p[P_SEPARATION, i])
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
 def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, alive, m):
-    """Fold the signals of one step into the streaming metrics (``m`` is (rows, M_COUNT)).
+    """Fold the signals of one step into the streaming metrics (``m`` is (M_COUNT, rows)).
 
     ``growth`` (rows,) is exp(k2 t) of Lemma 3.3, kept by the caller as a running product;
     ``tan_half0`` (rows,) is |tan(chi_e0 / 2)| of the initial course errors, computed once, and
@@ -435,59 +464,59 @@ def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, alive
     before it is lost) is the final one. Rows not ``alive`` (a stopped run of a lane block) and
     lost UAVs are skipped.
     """
-    for i in range(sig.shape[0]):
-        if sig[i, R_ACTIVE] < 0.5 or (on(F, "lanes") and not alive[i]):
+    for i in range(sig.shape[1]):
+        if sig[R_ACTIVE, i] < 0.5 or (on(F, "lanes") and not alive[i]):
             continue
-        rd = p[i, P_STANDOFF_RADIUS]
-        r = sig[i, R_DISTANCE]
+        rd = p[P_STANDOFF_RADIUS, i]
+        r = sig[R_DISTANCE, i]
         err = abs(r - rd)
-        m[i, M_STEPS] += 1.0
+        m[M_STEPS, i] += 1.0
         if late:
-            m[i, M_LATE_DISTANCE_ERROR] += err
-            m[i, M_LATE_STEPS] += 1.0
-            m[i, M_LATE_SEPARATION_ERROR] += abs(sig[i, R_SEPARATION_ERROR])
-            m[i, M_LATE_SPATIAL_ERROR] += abs(sig[i, R_SPATIAL_ERROR])
+            m[M_LATE_DISTANCE_ERROR, i] += err
+            m[M_LATE_STEPS, i] += 1.0
+            m[M_LATE_SEPARATION_ERROR, i] += abs(sig[R_SEPARATION_ERROR, i])
+            m[M_LATE_SPATIAL_ERROR, i] += abs(sig[R_SPATIAL_ERROR, i])
         if err > 0.05 * rd:
-            m[i, M_LAST_OUTSIDE] = t
-        if abs(sig[i, R_HEADING_RATE]) >= p[i, P_MAX_HEADING_RATE] * (1.0 - 1e-12):
-            m[i, M_SATURATED_STEPS] += 1.0
-        m[i, M_MIN_DISTANCE] = min(m[i, M_MIN_DISTANCE], r)
-        m[i, M_MAX_DISTANCE] = max(m[i, M_MAX_DISTANCE], r)
-        if on(F, "threat") and p[i, P_THREAT_RADIUS] > 0.0 and r < p[i, P_THREAT_RADIUS]:
-            m[i, M_EXPOSURE_TIME] += dt
-        m[i, M_MIN_AIRSPEED] = min(m[i, M_MIN_AIRSPEED], sig[i, R_AIRSPEED])
-        m[i, M_MAX_AIRSPEED] = max(m[i, M_MAX_AIRSPEED], sig[i, R_AIRSPEED])
+            m[M_LAST_OUTSIDE, i] = t
+        if abs(sig[R_HEADING_RATE, i]) >= p[P_MAX_HEADING_RATE, i] * (1.0 - 1e-12):
+            m[M_SATURATED_STEPS, i] += 1.0
+        m[M_MIN_DISTANCE, i] = min(m[M_MIN_DISTANCE, i], r)
+        m[M_MAX_DISTANCE, i] = max(m[M_MAX_DISTANCE, i], r)
+        if on(F, "threat") and p[P_THREAT_RADIUS, i] > 0.0 and r < p[P_THREAT_RADIUS, i]:
+            m[M_EXPOSURE_TIME, i] += dt
+        m[M_MIN_AIRSPEED, i] = min(m[M_MIN_AIRSPEED, i], sig[R_AIRSPEED, i])
+        m[M_MAX_AIRSPEED, i] = max(m[M_MAX_AIRSPEED, i], sig[R_AIRSPEED, i])
         den = tan_half0[i]
-        if on(F, "decay") and p[i, P_DECAY_RATE] > 0.0 and den > 0.0 and half[i] > HALF_TAN_FLOOR:
-            m[i, M_DECAY_RATIO] = max(m[i, M_DECAY_RATIO], half[i] * growth[i] / den)
-        m[i, M_FINAL_DISTANCE_ERROR] = err
+        if on(F, "decay") and p[P_DECAY_RATE, i] > 0.0 and den > 0.0 and half[i] > HALF_TAN_FLOOR:
+            m[M_DECAY_RATIO, i] = max(m[M_DECAY_RATIO, i], half[i] * growth[i] / den)
+        m[M_FINAL_DISTANCE_ERROR, i] = err
         if last or not _uav_active(F, p, i, t + dt):
-            m[i, M_FINAL_COURSE_ERROR] = abs(sig[i, R_COURSE_ERROR])
-        m[i, M_CONTROL_EFFORT] += sig[i, R_HEADING_RATE] * sig[i, R_HEADING_RATE] * dt
+            m[M_FINAL_COURSE_ERROR, i] = abs(sig[R_COURSE_ERROR, i])
+        m[M_CONTROL_EFFORT, i] += sig[R_HEADING_RATE, i] * sig[R_HEADING_RATE, i] * dt
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _count_crossings(F, prev_r, sig, p, alive, m):
     """Threat-zone entries and exits between two consecutive steps."""
-    for i in range(sig.shape[0]):
-        r = sig[i, R_DISTANCE]
-        rt = p[i, P_THREAT_RADIUS]
+    for i in range(sig.shape[1]):
+        r = sig[R_DISTANCE, i]
+        rt = p[P_THREAT_RADIUS, i]
         if rt > 0.0 and alive[i]:
             if prev_r[i] >= rt and r < rt:
-                m[i, M_ENTRIES] += 1.0
+                m[M_ENTRIES, i] += 1.0
             elif prev_r[i] < rt and r >= rt:
-                m[i, M_EXITS] += 1.0
+                m[M_EXITS, i] += 1.0
         prev_r[i] = r
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _sensor_buffers(n, rate_hz, latency_s, on):
     """Ring buffers of one sensor channel for N UAVs (models/sensors.py); minimal when off."""
     cap = sensor_capacity(rate_hz, latency_s) if on else 1
     return np.full((n, cap), np.nan), np.zeros((n, cap, 2)), np.zeros((n, 2), dtype=np.int64)
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _sense(p, state, t, gnss, track, windows, held, meas, truth, noise, none):
     """[sensors]: the laws' relative position = held GNSS fix of the UAV - held target track.
 
@@ -497,46 +526,46 @@ def _sense(p, state, t, gnss, track, windows, held, meas, truth, noise, none):
     ring buffers (stamps (N, cap), values (N, cap, 2), counters (N, 2)); held (2, N, 2);
     truth, noise (2,) scratch; none (0, 2), no dropout window.
     """
-    for i in range(state.shape[0]):
+    for i in range(state.shape[1]):
         for c in range(2):
-            noise[c] = np.random.normal() if p[i, P_GNSS_NOISE] > 0.0 else 0.0
-        truth[0] = state[i, S_X] + state[i, S_TGTX]
-        truth[1] = state[i, S_Y] + state[i, S_TGTY]
+            noise[c] = np.random.normal() if p[P_GNSS_NOISE, i] > 0.0 else 0.0
+        truth[0] = state[S_X, i] + state[S_TGTX, i]
+        truth[1] = state[S_Y, i] + state[S_TGTY, i]
         sample_and_hold(t, truth, noise, gnss[0][i], gnss[1][i], gnss[2][i], held[0, i],
-                        p[i, P_GNSS_RATE], p[i, P_GNSS_LATENCY], p[i, P_GNSS_NOISE], none)
+                        p[P_GNSS_RATE, i], p[P_GNSS_LATENCY, i], p[P_GNSS_NOISE, i], none)
         for c in range(2):
-            noise[c] = np.random.normal() if p[i, P_TRACK_NOISE] > 0.0 else 0.0
-        truth[0] = state[i, S_TGTX]
-        truth[1] = state[i, S_TGTY]
+            noise[c] = np.random.normal() if p[P_TRACK_NOISE, i] > 0.0 else 0.0
+        truth[0] = state[S_TGTX, i]
+        truth[1] = state[S_TGTY, i]
         sample_and_hold(t, truth, noise, track[0][i], track[1][i], track[2][i], held[1, i],
-                        p[i, P_TRACK_RATE], p[i, P_TRACK_LATENCY], p[i, P_TRACK_NOISE], windows)
-        meas[i, 0] = held[0, i, 0] - held[1, i, 0]
-        meas[i, 1] = held[0, i, 1] - held[1, i, 1]
+                        p[P_TRACK_RATE, i], p[P_TRACK_LATENCY, i], p[P_TRACK_NOISE, i], windows)
+        meas[0, i] = held[0, i, 0] - held[1, i, 0]
+        meas[1, i] = held[0, i, 1] - held[1, i, 1]
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _draw_noise(F, p, t, noise):
     """Measurement noise of one step, seeded per run: N(0, sigma^2) per axis (burst: x gain)."""
     if not on(F, "noise"):
         return                  # sigma = 0 in every run: ``noise`` stays zero, nothing is drawn
-    sigma = p[0, P_POSITION_NOISE]
-    start, end = p[0, P_NOISE_BURST_START], p[0, P_NOISE_BURST_END]
+    sigma = p[P_POSITION_NOISE, 0]
+    start, end = p[P_NOISE_BURST_START, 0], p[P_NOISE_BURST_END, 0]
     if start >= 0.0 and start <= t < end:
-        sigma *= p[0, P_NOISE_BURST_GAIN]
-    for i in range(noise.shape[0]):
-        noise[i, 0] = np.random.normal(0.0, sigma) if sigma > 0.0 else 0.0
-        noise[i, 1] = np.random.normal(0.0, sigma) if sigma > 0.0 else 0.0
+        sigma *= p[P_NOISE_BURST_GAIN, 0]
+    for i in range(noise.shape[1]):
+        noise[0, i] = np.random.normal(0.0, sigma) if sigma > 0.0 else 0.0
+        noise[1, i] = np.random.normal(0.0, sigma) if sigma > 0.0 else 0.0
 
 
 #: A block's scratch arrays (rows n): the RK4 slopes and stage state, what the laws see and
 #: command, the step's signals, the metrics' running values, the true T and W per row, which
 #: lanes still run (and a stopped lane's state), and the sensors' scratch. ``tmp`` starts as
 #: the state: its components outside ``active`` are never integrated.
-_Work = namedtuple("_Work", "k1 k2 k3 k4 tmp meas noise cs v_cmd u_cmd sig prev_r tan_half0 half "
-                            "growth step_growth tx ty wx wy alive stopped truth draw none")
+_Work = namedtuple("_Work", "k1 k2 k3 k4 tmp meas noise cs cmd sig prev_r tan_half0 half growth "
+                            "step_growth env alive stopped truth draw none")
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _simulate_block(law, F, state, params, law_params, tables, dists, seeds, b0, b1, dt, n_steps,
                     record_every, rec, metrics, status, fail):
     """Integrate one block in place: run b0 alone, its N UAVs as the rows, or with the "lanes"
@@ -555,32 +584,32 @@ def _simulate_block(law, F, state, params, law_params, tables, dists, seeds, b0,
     n = b1 - b0 if lanes else state.shape[1]
     runs = np.empty(n, dtype=np.int64)          # row i is UAV uavs[i] of run runs[i]
     uavs = np.empty(n, dtype=np.int64)
-    st = np.empty((n, S_COUNT))
-    p = np.empty((n, P_COUNT))
-    lp = np.empty((n, law_params.shape[1]))
-    m = np.empty((n, M_COUNT))
+    st = np.empty((S_COUNT, n))
+    p = np.empty((P_COUNT, n))
+    lp = np.empty((n, law_params.shape[1]))      # (row, K): a law reads its row lp[i]
+    m = np.empty((M_COUNT, n))
     for i in range(n):
         runs[i], uavs[i] = (b0 + i, 0) if lanes else (b0, i)
         b, u = runs[i], uavs[i]
-        st[i] = state[b, u]
-        p[i] = params[b]
+        st[:, i] = state[b, u]
+        p[:, i] = params[b]
         lp[i] = law_params[b]
-        m[i] = metrics[b, u]
+        m[:, i] = metrics[b, u]
     np.random.seed(seeds[b0])
-    work = _Work(np.empty_like(st), np.empty_like(st), np.empty_like(st), np.empty_like(st),
-                 st.copy(), np.empty((n, 2)), np.zeros((n, 2)), np.empty((n, 2)), np.empty(n),
-                 np.empty(n), np.zeros((n, R_COUNT)), np.empty(n), np.zeros(n), np.zeros(n),
-                 np.ones(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n),
-                 np.ones(n, dtype=np.bool_), np.empty((n, S_COUNT)), np.empty(2), np.empty(2),
+    work = _Work(np.zeros_like(st), np.zeros_like(st), np.zeros_like(st), np.zeros_like(st),
+                 st.copy(), np.empty((2, n)), np.zeros((2, n)), np.empty((2, n)),
+                 np.empty((C_COUNT, n)), np.zeros((R_COUNT, n)), np.empty(n), np.zeros(n),
+                 np.zeros(n), np.ones(n), np.empty(n), np.empty((E_COUNT, n)),
+                 np.ones(n, dtype=np.bool_), np.empty((S_COUNT, n)), np.empty(2), np.empty(2),
                  np.zeros((0, 2)))
     # State components with non-zero rates in some row: the lag, roll, airspeed and observer
     # components only when on (a component with zero rates integrates to itself).
     lag = roll = speed_lag = observer = False
     for i in range(n):
-        lag = lag or p[i, P_LAG] > 0.0
-        roll = roll or (p[i, P_ACTUATOR] > 0.0 and p[i, P_ROLL_TIME_CONSTANT] > 0.0)
-        speed_lag = speed_lag or p[i, P_AIRSPEED_TIME_CONSTANT] > 0.0
-        observer = observer or p[i, P_OBSERVER] > 0.5
+        lag = lag or p[P_LAG, i] > 0.0
+        roll = roll or (p[P_ACTUATOR, i] > 0.0 and p[P_ROLL_TIME_CONSTANT, i] > 0.0)
+        speed_lag = speed_lag or p[P_AIRSPEED_TIME_CONSTANT, i] > 0.0
+        observer = observer or p[P_OBSERVER, i] > 0.5
     active = np.empty(5 + lag + roll + speed_lag + 4 * observer, dtype=np.int64)
     active[0], active[1], active[2], active[3], active[4] = S_X, S_Y, S_PSI, S_TGTX, S_TGTY
     n_on = 5
@@ -596,85 +625,85 @@ def _simulate_block(law, F, state, params, law_params, tables, dists, seeds, b0,
     if observer:
         active[n_on:n_on + 4] = (S_XHAT, S_YHAT, S_PHIX, S_PHIY)
     # what follows is per run: run b0's (a lane block has none of it)
-    sensors = on(F, "sensors") and p[0, P_SENSORS] > 0.0
-    gnss = _sensor_buffers(n, p[0, P_GNSS_RATE], p[0, P_GNSS_LATENCY], sensors)
-    track = _sensor_buffers(n, p[0, P_TRACK_RATE], p[0, P_TRACK_LATENCY], sensors)
-    windows = np.empty((1 if p[0, P_DROPOUT_START] >= 0.0 else 0, 2))
+    sensors = on(F, "sensors") and p[P_SENSORS, 0] > 0.0
+    gnss = _sensor_buffers(n, p[P_GNSS_RATE, 0], p[P_GNSS_LATENCY, 0], sensors)
+    track = _sensor_buffers(n, p[P_TRACK_RATE, 0], p[P_TRACK_LATENCY, 0], sensors)
+    windows = np.empty((1 if p[P_DROPOUT_START, 0] >= 0.0 else 0, 2))
     if windows.shape[0] > 0:
-        windows[0, 0], windows[0, 1] = p[0, P_DROPOUT_START], p[0, P_DROPOUT_END]
+        windows[0, 0], windows[0, 1] = p[P_DROPOUT_START, 0], p[P_DROPOUT_END, 0]
     held = np.empty((2, n, 2))                     # GNSS, target track: true values at t = 0
     for i in range(n):
-        held[1, i, 0], held[1, i, 1] = st[i, S_TGTX], st[i, S_TGTY]
-        held[0, i, 0] = st[i, S_X] + held[1, i, 0]
-        held[0, i, 1] = st[i, S_Y] + held[1, i, 1]
+        held[1, i, 0], held[1, i, 1] = st[S_TGTX, i], st[S_TGTY, i]
+        held[0, i, 0] = st[S_X, i] + held[1, i, 0]
+        held[0, i, 1] = st[S_Y, i] + held[1, i, 1]
     _advance(law, F, st, p, lp, m, runs, tables, dists[b0], work, active, sensors, gnss, track,
              windows, held, b0, dt, n_steps, record_every, rec, uavs, status, fail)
     for i in range(n):
-        state[runs[i], uavs[i]] = st[i] if work.alive[i] else work.stopped[i]
-        metrics[runs[i], uavs[i]] = m[i]
+        state[runs[i], uavs[i]] = st[:, i] if work.alive[i] else work.stopped[:, i]
+        metrics[runs[i], uavs[i]] = m[:, i]
 
 
-@nb.njit(cache=True, _nrt=False)
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _advance(law, F, st, p, lp, m, runs, tables, dist, work, active, sensors, gnss, track, windows,
              held, b0, dt, n_steps, record_every, rec, uavs, status, fail):
     """The step loop of a block (``_simulate_block``), without reference counting: every array
     it touches is allocated by the caller."""
-    (k1, k2, k3, k4, tmp, meas, noise, cs, v_cmd, u_cmd, sig, prev_r, tan_half0, half, growth,
-     step_growth, tx, ty, wx, wy, alive, stopped, truth, draw, none) = work
+    (k1, k2, k3, k4, tmp, meas, noise, cs, cmd, sig, prev_r, tan_half0, half, growth, step_growth,
+     env, alive, stopped, truth, draw, none) = work
     lanes = on(F, "lanes")
-    n = st.shape[0]
+    n = st.shape[1]
     for i in range(n):
-        step_growth[i] = math.exp(p[i, P_DECAY_RATE] * dt)
+        step_growth[i] = math.exp(p[P_DECAY_RATE, i] * dt)
     dtx = 0.0
     dty = 0.0
-    evasive = on(F, "evasive") and p[0, P_EVASIVE_RATE] > 0.0   # the target flees the nearest UAV
-    evx, evy = p[0, P_EVASIVE_VX], p[0, P_EVASIVE_VY]
+    evasive = on(F, "evasive") and p[P_EVASIVE_RATE, 0] > 0.0   # the target flees the nearest UAV
+    evx, evy = p[P_EVASIVE_VX, 0], p[P_EVASIVE_VY, 0]
     nvx, nvy = evx, evy
-    hold_steps = int(p[0, P_HOLD_STEPS]) if on(F, "hold") else 0
-    unc_steps = max(int(p[0, P_UNCERTAINTY_STEPS]), 1)
+    hold_steps = int(p[P_HOLD_STEPS, 0]) if on(F, "hold") else 0
+    unc_steps = max(int(p[P_UNCERTAINTY_STEPS, 0]), 1)
     varying = on(F, "uncertainty") or on(F, "world") or on(F, "evasive")   # T, W change per step
     late = late_start(n_steps)
     i_rec = 0
+    slopes = (k1, k2, k3, k4)
     for step in range(n_steps + 1):
         t = step * dt
-        if on(F, "uncertainty") and p[0, P_VELOCITY_UNCERTAINTY] > 0.0 and step % unc_steps == 0:
-            a = p[0, P_VELOCITY_UNCERTAINTY]
+        if on(F, "uncertainty") and p[P_VELOCITY_UNCERTAINTY, 0] > 0.0 and step % unc_steps == 0:
+            a = p[P_VELOCITY_UNCERTAINTY, 0]
             dtx = np.random.uniform(-a, a)
             dty = np.random.uniform(-a, a)
         if evasive:
             mvx, mvy, nvx, nvy = _evasive_target_step(F, st, p, t, evx, evy, dt)
         for i in range(n if varying or step == 0 else 0):   # else constant over the run
-            tx[i] = p[i, P_TX] + dtx
-            ty[i] = p[i, P_TY] + dty
-            wx[i], wy[i] = p[i, P_WIND_X], p[i, P_WIND_Y]
+            env[E_TX, i] = p[P_TX, i] + dtx
+            env[E_TY, i] = p[P_TY, i] + dty
+            env[E_WX, i], env[E_WY, i] = p[P_WIND_X, i], p[P_WIND_Y, i]
             if on(F, "world") and dist.shape[0] > 0:
-                tx[i] += dist[step, D_TARGET_X] - dist[step, D_WIND_X]
-                ty[i] += dist[step, D_TARGET_Y] - dist[step, D_WIND_Y]
-                wx[i] += dist[step, D_WIND_X]
-                wy[i] += dist[step, D_WIND_Y]
-            if evasive:
-                tx[i] += mvx - (p[i, P_TX] + p[i, P_WIND_X])   # its mean velocity over the step
-                ty[i] += mvy - (p[i, P_TY] + p[i, P_WIND_Y])
+                env[E_TX, i] += dist[step, D_TARGET_X] - dist[step, D_WIND_X]
+                env[E_TY, i] += dist[step, D_TARGET_Y] - dist[step, D_WIND_Y]
+                env[E_WX, i] += dist[step, D_WIND_X]
+                env[E_WY, i] += dist[step, D_WIND_Y]
+            if evasive:   # its mean velocity over the step
+                env[E_TX, i] += mvx - (p[P_TX, i] + p[P_WIND_X, i])
+                env[E_TY, i] += mvy - (p[P_TY, i] + p[P_WIND_Y, i])
         sample = hold_steps == 0 or step % hold_steps == 0
-        dropped = (on(F, "dropout") and p[0, P_DROPOUT_START] >= 0.0
-                   and p[0, P_DROPOUT_START] <= t < p[0, P_DROPOUT_END])
+        dropped = (on(F, "dropout") and p[P_DROPOUT_START, 0] >= 0.0
+                   and p[P_DROPOUT_START, 0] <= t < p[P_DROPOUT_END, 0])
         if sensors:
             _sense(p, st, t, gnss, track, windows, held, meas, truth, draw, none)
         elif sample and not dropped:
             _draw_noise(F, p, t, noise)
             for i in range(n):
-                meas[i, 0] = st[i, S_X] + noise[i, 0]
-                meas[i, 1] = st[i, S_Y] + noise[i, 1]
-        _closed_loop(F, st, meas, noise, cs, p, tables, runs, t, tx, ty, wx, wy, False, sample, law,
-                     lp, v_cmd, u_cmd, k1)
+                _measure(st, noise, meas, i)
+        _closed_loop(F, st, meas, noise, cs, p, tables, runs, t, env, False, sample, law, lp, cmd,
+                     k1)
         last = step == n_steps - 1
-        _record(F, st, meas, cs, v_cmd, u_cmd, p, tables, runs, t, t + dt, tx, ty, wx, wy,
+        _record(F, st, meas, cs, cmd, p, tables, runs, t, t + dt, env,
                 record_every > 0 or step == 0, last, half, sig)
         if step == 0:
             for i in range(n):
-                prev_r[i] = sig[i, R_DISTANCE]
-                # the ratio's denominator: 0 (metric off) when the wrapped chi_e0 is 0
-                tan_half0[i] = half[i] if sig[i, R_COURSE_ERROR] != 0.0 else 0.0
+                prev_r[i] = sig[R_DISTANCE, i]
+                # the ratio's denominator: 0 (metric off) when chi_e0 is round-off
+                tan_half0[i] = half[i] if half[i] > HALF_TAN_FLOOR else 0.0
         if on(F, "threat"):
             _count_crossings(F, prev_r, sig, p, alive, m)
         if step < n_steps:
@@ -684,35 +713,31 @@ def _advance(law, F, st, p, lp, m, runs, tables, dist, work, active, sensors, gn
         if record_every > 0 and step % record_every == 0 and i_rec < rec.shape[0]:
             for i in range(n):
                 for k in range(R_COUNT if alive[i] else 0):
-                    rec[i_rec, runs[i], uavs[i], k] = sig[i, k]
+                    rec[i_rec, runs[i], uavs[i], k] = sig[k, i]
             i_rec += 1
         if step == n_steps:
             break
         # Between samples (hold) the laws and the measurement stay as they are; without hold,
         # every stage re-measures (noise of this step) and re-evaluates the laws.
         hold = hold_steps > 0 or dropped or sensors
-        rk4_stage(st, k1, 0.5 * dt, tmp, active)
-        _closed_loop(F, tmp, meas, noise, cs, p, tables, runs, t + 0.5 * dt, tx, ty, wx, wy,
-                     not hold, not hold, law, lp, v_cmd, u_cmd, k2)
-        rk4_stage(st, k2, 0.5 * dt, tmp, active)
-        _closed_loop(F, tmp, meas, noise, cs, p, tables, runs, t + 0.5 * dt, tx, ty, wx, wy,
-                     not hold, not hold, law, lp, v_cmd, u_cmd, k3)
-        rk4_stage(st, k3, dt, tmp, active)
-        _closed_loop(F, tmp, meas, noise, cs, p, tables, runs, t + dt, tx, ty, wx, wy, not hold,
-                     not hold, law, lp, v_cmd, u_cmd, k4)
+        for s in range(3):      # stages 2-4 from st + h k_s at t + h (one copy of the inlined stage)
+            h = dt if s == 2 else 0.5 * dt
+            rk4_stage(st, slopes[s], h, tmp, active)
+            _closed_loop(F, tmp, meas, noise, cs, p, tables, runs, t + h, env, not hold,
+                         not hold, law, lp, cmd, slopes[s + 1])
         rk4_update(st, k1, k2, k3, k4, dt, active)
         if evasive:
             evx, evy = nvx, nvy
-        if all_finite(st):
+        if all_finite(st, active):
             continue
-        if not lanes:                  # the run stops at its first non-finite state
-            status[b0] = report_nonfinite(st, t + dt, fail[b0])
-            break
-        for i in range(n):             # a lane block: the lane's run stops, the others go on
-            if alive[i] and not all_finite(st[i:i + 1]):
-                alive[i] = False
+        for i in range(n):
+            if alive[i] and not all_finite(st[:, i:i + 1]):
+                if not lanes:          # the run stops at its first non-finite UAV
+                    status[b0], fail[b0, 0], fail[b0, 1] = 1, t + dt, i
+                    return
+                alive[i] = False       # a lane block: the lane's run stops, the others go on
                 for c in range(S_COUNT):
-                    stopped[i, c] = st[i, c]
+                    stopped[c, i] = st[c, i]
                 status[runs[i]], fail[runs[i], 0], fail[runs[i], 1] = 1, t + dt, 0
         if not alive.any():
             break
@@ -732,7 +757,7 @@ def lane_blocks(n_runs, threads):
 # Compiled (and cached) once per heading law and set of features: ``law`` is a ``HeadingLaw``,
 # whose Numba type names the law, and ``call_command`` inlines its command (control.law);
 # ``features`` a ``Features`` (simulation/features.py).
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, error_model="numpy", parallel=True)
 def simulate_tracking_batch(law, features, blocks, state, params, law_params, tables, dists,
                             seeds, dt, n_steps, record_every, rec, metrics, status, fail):
     """Integrate B independent runs in parallel, in place: blocks of LANES single-UAV runs in
