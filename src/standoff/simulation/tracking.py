@@ -192,7 +192,8 @@ M_COUNT = 18
 # parameter rows are (row, K). A row's arithmetic never depends on the other rows of a lane
 # block, and the transcendental functions are the branch-free ``numerics.poly_*``, so a run gives
 # the same bits in any block and lane, vectorized or not (tested). The step loop's helpers are
-# ``forceinline``: called, their ~20 array arguments each took a single run from 13.4 to 23 ms.
+# ``forceinline``: as calls, passing their ~20 array arguments took a single run from 13.4 to
+# 23 ms.
 
 #: Runs advanced in lockstep by one thread when the batch allows it (``lane_eligible``); 16, 32
 #: and 64 measured 5.7, 6.0 and 7.0e6 steps/s on one thread (lattice, 2026-12-18).
