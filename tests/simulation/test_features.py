@@ -17,12 +17,12 @@ def test_batch_features_are_the_groups_some_run_uses():
     sc = load_scenario("ch3.s1", ["duration=1.0"])
     p = tk.parameter_row(sc)[None]
     none = np.zeros((1, 0, tk.D_COUNT))
-    assert _groups(tk.batch_features(p, none, 1)) == {("decay",)}   # (3.8) with |T| < v0: Lemma 3.3
+    assert _groups(tk.batch_features(p, none)) == {("decay",)}   # (3.8) with |T| < v0: Lemma 3.3
     noisy = replace(sc, {"noise.position_noise_std": 2.0})
     mixed = np.stack([tk.parameter_row(sc), tk.parameter_row(noisy)])
     noise_group = ("noise", "uncertainty", "dropout", "hold", "loss")
-    assert noise_group in _groups(tk.batch_features(mixed, none, 1))
-    assert "world" in tk.batch_features(p, np.zeros((1, 3, tk.D_COUNT)), 1).names
+    assert noise_group in _groups(tk.batch_features(mixed, none))
+    assert "world" in tk.batch_features(p, np.zeros((1, 3, tk.D_COUNT))).names
 
 
 def test_a_run_is_the_same_in_a_batch_that_compiles_more_parts():
@@ -57,8 +57,8 @@ def test_lockstep_lanes_give_every_run_the_bits_it_has_alone():
                             "world.target_velocity": (5.0 + 0.3 * b, 1.0)}) for b in range(n)]
     poses = _ring(sc, n)
     poses[4, 0, 0] = np.nan
-    assert "lanes" in tk.batch_features(np.stack([tk.parameter_row(c) for c in configs]),
-                                        np.zeros((n, 0, tk.D_COUNT)), 1).names
+    assert tk.lane_eligible(tk.batch_features(np.stack([tk.parameter_row(c) for c in configs]),
+                                              np.zeros((n, 0, tk.D_COUNT))).names, 1)
     batch = tk.simulate_tracking(sc, poses=poses, configs=configs, record=False)
     rev = tk.simulate_tracking(sc, poses=poses[::-1], configs=configs[::-1], record=False)
     assert batch.status[4] == 1 and (batch.status == 1).sum() == 1

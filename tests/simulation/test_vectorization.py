@@ -36,7 +36,7 @@ def test_the_lane_loops_of_the_saturated_law_compile_to_packed_arithmetic(row_fu
 
     n = 16
     law = heading_law("saturated")
-    args = (Features(["decay", "lanes"]), np.zeros((tk.S_COUNT, n)), np.ones((2, n)),
+    args = (Features(["decay"]), np.zeros((tk.S_COUNT, n)), np.ones((2, n)),
             np.ones((2, n)), np.ones((tk.P_COUNT, n)), np.zeros((n, 1)),
             np.zeros(n, dtype=np.int64), law, np.full((n, 1), 0.2), np.ones((tk.C_COUNT, n)),
             np.zeros((tk.E_COUNT, n)), np.zeros((tk.S_COUNT, n)))

@@ -185,8 +185,8 @@ M_COUNT = 18
 # ``_nrt`` is a private Numba option (tested on 0.68; pyproject.toml bounds Numba below 0.70).
 
 
-# The kernel advances a *block* of rows in lockstep: the N UAVs of one run, or, with the "lanes"
-# feature, one UAV of each of up to LANES single-UAV runs. Block arrays are (component, row), so
+# The kernel advances a *block* of rows in lockstep: the N UAVs of one run, or, in a batch that
+# allows it (``lane_eligible``), one UAV of each of up to LANES single-UAV runs. Block arrays are (component, row), so
 # that each component of the rows is contiguous and LLVM vectorizes the loops over the rows (4
 # rows per AVX2 instruction); p (P_COUNT, rows) holds each row's run parameters, the law's
 # parameter rows are (row, K). A row's arithmetic never depends on the other rows of a lane
@@ -207,15 +207,13 @@ def _uav_active(F, p, i, t):
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
-def _ahead(F, p, i, t):
+def _ahead(F, p, runs, i, t):
     """Index of the nearest active UAV ahead of i in the leader-follower chain; -1 for a leader
-    (and for every row of a lane block: its rows are different runs)."""
-    if on(F, "lanes"):
-        return -1
+    (every row of a lane block is the leader of its own run: ``runs[i]``)."""
     j = i - 1
-    while j >= 0 and not _uav_active(F, p, j, t):
+    while j >= 0 and runs[j] == runs[i] and not _uav_active(F, p, j, t):
         j -= 1
-    return j
+    return j if j >= 0 and runs[j] == runs[i] else -1
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
@@ -241,7 +239,7 @@ def _commands(F, state, meas, cs, p, tables, runs, t, law, lp, cmd, i):
     v = p[P_AIRSPEED, i]
     d = p[P_DIRECTION, i]
     if on(F, "temporal") and p[P_AIRSPEED_LAW, i] == AIRSPEED_TEMPORAL:
-        j = _ahead(F, p, i, t)
+        j = _ahead(F, p, runs, i, t)
         if j >= 0:
             table = tables[runs[i]]
             tau_j = temporal_phase(math.atan2(d * meas[1, j], meas[0, j]), table)
@@ -350,28 +348,19 @@ def _closed_loop(F, state, meas, noise, cs, p, tables, runs, t, env, measure, ev
     the step's record), the measurement (``measure``: state + the step's noise), the laws
     (``evaluate``; else the held commands ``cmd``) and the rates into ``out``.
 
-    A lane block runs one loop over the rows per part, each reading a few arrays and writing
-    one: LLVM vectorizes each (the laws' and the rates' too, for a law written as docs/laws.md
-    says) with few run-time alias checks and no masked stores. The few UAVs of one run take one
-    loop, part after part per row: a vector loop's set-up would cost them more than it saves.
-    A row reads only its own column, and the temporal-separation law of row i the measurement of
-    the row ahead, so both orders give every row the bits it would give alone."""
+    One loop over the rows per part, each reading a few arrays and writing one: LLVM
+    vectorizes each (the laws' and the rates' too, for a law written as docs/laws.md says) with
+    few run-time alias checks and no masked stores. A row reads only its own column, and the
+    temporal-separation law of row i the measurement of the row ahead, so every row gives the
+    bits it would give alone."""
     n = state.shape[1]
-    lanes = on(F, "lanes")
-    for i in range(n if lanes else 0):
+    for i in range(n):
         cs[1, i], cs[0, i] = poly_sincos(state[S_PSI, i])
-    for i in range(n if lanes and measure else 0):
+    for i in range(n if measure else 0):
         _measure(state, noise, meas, i)
-    for i in range(n if lanes and evaluate else 0):
+    for i in range(n if evaluate else 0):
         _commands(F, state, meas, cs, p, tables, runs, t, law, lp, cmd, i)
-    for i in range(n if lanes else 0):
-        _rates(F, state, meas, cs, cmd, p, t, env, out, i)
-    for i in range(0 if lanes else n):
-        cs[1, i], cs[0, i] = poly_sincos(state[S_PSI, i])
-        if measure:
-            _measure(state, noise, meas, i)
-        if evaluate:
-            _commands(F, state, meas, cs, p, tables, runs, t, law, lp, cmd, i)
+    for i in range(n):
         _rates(F, state, meas, cs, cmd, p, t, env, out, i)
 
 
@@ -447,7 +436,7 @@ def _record(F, state, meas, cs, cmd, p, tables, runs, t, t_next, env, full, last
     for i in range(n if on(F, "separation") else 0):   # else they stay 0
         out[R_SEPARATION_ERROR, i] = 0.0
         out[R_SPATIAL_ERROR, i] = 0.0
-        j = _ahead(F, p, i, t)
+        j = _ahead(F, p, runs, i, t)
         if j >= 0 and p[P_SEPARATION, i] != 0.0 and _uav_active(F, p, i, t):
             out[R_SEPARATION_ERROR, i] = separation_error(
                 out[R_TEMPORAL_PHASE, j], out[R_TEMPORAL_PHASE, i], p[P_SEPARATION, i])
@@ -466,7 +455,7 @@ def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, alive
     lost UAVs are skipped.
     """
     for i in range(sig.shape[1]):
-        if sig[R_ACTIVE, i] < 0.5 or (on(F, "lanes") and not alive[i]):
+        if sig[R_ACTIVE, i] < 0.5 or not alive[i]:
             continue
         rd = p[P_STANDOFF_RADIUS, i]
         r = sig[R_DISTANCE, i]
@@ -567,10 +556,10 @@ _Work = namedtuple("_Work", "k1 k2 k3 k4 tmp meas noise cs cmd sig prev_r tan_ha
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _simulate_block(law, F, state, params, law_params, tables, dists, seeds, b0, b1, dt, n_steps,
-                    record_every, rec, metrics, status, fail):
-    """Integrate one block in place: run b0 alone, its N UAVs as the rows, or with the "lanes"
-    feature the single-UAV runs b0 .. b1 - 1, one row each, in lockstep. Writes the final state,
+def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, seeds, b0, b1, dt,
+                    n_steps, record_every, rec, metrics, status, fail):
+    """Integrate one block in place: run b0 alone, its N UAVs as the rows, or with ``lanes`` the
+    single-UAV runs b0 .. b1 - 1, one row each, in lockstep. Writes the final state,
     metrics, records, status (0 ok, 1 non-finite) and failure (t, UAV) of its runs.
 
     F: the ``Features`` of the batch (simulation/features.py); a part it leaves out is not
@@ -581,7 +570,6 @@ def _simulate_block(law, F, state, params, law_params, tables, dists, seeds, b0,
     target velocity's change dV (simulation/target.py) [m/s], or (0, D_COUNT) for a constant
     wind and target: the true T of a step is T + dV - dW, the wind W + dW.
     """
-    lanes = on(F, "lanes")
     n = b1 - b0 if lanes else state.shape[1]
     runs = np.empty(n, dtype=np.int64)          # row i is UAV uavs[i] of run runs[i]
     uavs = np.empty(n, dtype=np.int64)
@@ -637,21 +625,20 @@ def _simulate_block(law, F, state, params, law_params, tables, dists, seeds, b0,
         held[1, i, 0], held[1, i, 1] = st[S_TGTX, i], st[S_TGTY, i]
         held[0, i, 0] = st[S_X, i] + held[1, i, 0]
         held[0, i, 1] = st[S_Y, i] + held[1, i, 1]
-    _advance(law, F, st, p, lp, m, runs, tables, dists[b0], work, active, sensors, gnss, track,
-             windows, held, b0, dt, n_steps, record_every, rec, uavs, status, fail)
+    _advance(law, F, lanes, st, p, lp, m, runs, tables, dists[b0], work, active, sensors, gnss,
+             track, windows, held, b0, dt, n_steps, record_every, rec, uavs, status, fail)
     for i in range(n):
         state[runs[i], uavs[i]] = st[:, i] if work.alive[i] else work.stopped[:, i]
         metrics[runs[i], uavs[i]] = m[:, i]
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
-def _advance(law, F, st, p, lp, m, runs, tables, dist, work, active, sensors, gnss, track, windows,
-             held, b0, dt, n_steps, record_every, rec, uavs, status, fail):
+def _advance(law, F, lanes, st, p, lp, m, runs, tables, dist, work, active, sensors, gnss, track,
+             windows, held, b0, dt, n_steps, record_every, rec, uavs, status, fail):
     """The step loop of a block (``_simulate_block``), without reference counting: every array
     it touches is allocated by the caller."""
     (k1, k2, k3, k4, tmp, meas, noise, cs, cmd, sig, prev_r, tan_half0, half, growth, step_growth,
      env, alive, stopped, truth, draw, none) = work
-    lanes = on(F, "lanes")
     n = st.shape[1]
     for i in range(n):
         step_growth[i] = math.exp(p[P_DECAY_RATE, i] * dt)
@@ -759,13 +746,13 @@ def lane_blocks(n_runs, threads):
 # whose Numba type names the law, and ``call_command`` inlines its command (control.law);
 # ``features`` a ``Features`` (simulation/features.py).
 @nb.njit(cache=True, error_model="numpy", parallel=True)
-def simulate_tracking_batch(law, features, blocks, state, params, law_params, tables, dists,
-                            seeds, dt, n_steps, record_every, rec, metrics, status, fail):
-    """Integrate B independent runs in parallel, in place: blocks of LANES single-UAV runs in
-    lockstep with the "lanes" feature, else one run per block.
+def simulate_tracking_batch(law, features, lanes, blocks, state, params, law_params, tables,
+                            dists, seeds, dt, n_steps, record_every, rec, metrics, status, fail):
+    """Integrate B independent runs in parallel, in place: with ``lanes`` (``lane_eligible``)
+    blocks of up to LANES single-UAV runs in lockstep, else one run per block.
 
     law: the ``HeadingLaw``; law_params (B, K) its parameter rows; features: the parts of the
-    closed loop some run uses (``batch_features``); blocks: ``lane_blocks`` with "lanes", else B;
+    closed loop some run uses (``batch_features``); blocks: ``lane_blocks`` with lanes, else B;
     state (B, N, S_COUNT) initial -> final; params (B, P_COUNT); tables (B, n_table);
     dists (B, n_steps + 1, D_COUNT) wind and target changes, or (B, 0, D_COUNT);
     seeds (B,) int64; rec (T_rec, B, N, R_COUNT); metrics (B, N, M_COUNT), initialised by the
@@ -773,7 +760,7 @@ def simulate_tracking_batch(law, features, blocks, state, params, law_params, ta
     """
     n_runs = state.shape[0]
     for k in nb.prange(blocks):
-        _simulate_block(law, features, state, params, law_params, tables, dists, seeds,
+        _simulate_block(law, features, lanes, state, params, law_params, tables, dists, seeds,
                         k * n_runs // blocks, (k + 1) * n_runs // blocks, dt, n_steps,
                         record_every, rec, metrics, status, fail)
 
@@ -934,10 +921,9 @@ PART_GROUPS = (("decay",), ("observer", "stale"), _NOISE_PARTS,
                _WORLD_PARTS)
 
 
-def batch_features(params, dists, n_uavs):
+def batch_features(params, dists):
     """The ``Features`` of a batch: the groups of optional parts (``PART_GROUPS``) that some
-    run of ``params`` (B, P_COUNT) uses, "world" when ``dists`` holds per-step changes, and
-    "lanes" when its runs can advance in lockstep (``lane_eligible``)."""
+    run of ``params`` (B, P_COUNT) uses, "world" when ``dists`` holds per-step changes."""
     p = params
     used = {
         "observer": p[:, P_OBSERVER] > 0.5, "lag": p[:, P_LAG] > 0.0,
@@ -951,10 +937,8 @@ def batch_features(params, dists, n_uavs):
         "evasive": p[:, P_EVASIVE_RATE] > 0.0,
     }
     used["world"] = np.array([dists.shape[1] > 0])
-    names = [name for group in PART_GROUPS if any(used[n].any() for n in group) for name in group]
-    if lane_eligible(names, n_uavs):
-        names.append("lanes")
-    return Features(names)
+    return Features([name for group in PART_GROUPS if any(used[n].any() for n in group)
+                     for name in group])
 
 
 def lane_eligible(names, n_uavs):
@@ -1025,10 +1009,10 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, 
     metrics[:, :, M_LAST_OUTSIDE] = -1.0
     status = np.zeros(n_runs, dtype=np.int64)
     fail = np.full((n_runs, 2), np.nan)
-    features = batch_features(params, dists, n_uav)
-    blocks = (lane_blocks(n_runs, nb.get_num_threads()) if "lanes" in features.names
-              else n_runs)
-    simulate_tracking_batch(law, features, blocks, state, params,
+    features = batch_features(params, dists)
+    lanes = lane_eligible(features.names, n_uav)
+    blocks = lane_blocks(n_runs, nb.get_num_threads()) if lanes else n_runs
+    simulate_tracking_batch(law, features, lanes, blocks, state, params,
                             np.ascontiguousarray(law_params), tables, dists,
                             np.ascontiguousarray(seeds, dtype=np.int64), config.dt, n_steps,
                             every if record else 0, rec, metrics, status, fail)
