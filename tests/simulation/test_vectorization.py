@@ -6,6 +6,7 @@ import re
 
 import llvmlite.binding as llb
 import numba as nb
+import numpy as np
 import pytest
 
 from standoff.control.registry import heading_law
@@ -32,8 +33,6 @@ def _lane_loop(row_function):
 @pytest.mark.skipif(not AVX2, reason="the host CPU has no AVX2 (no 4-double vectors to find)")
 @pytest.mark.parametrize("row_function", ["commands", "rates"])
 def test_the_lane_loops_of_the_saturated_law_compile_to_packed_arithmetic(row_function):
-    import numpy as np
-
     n = 16
     law = heading_law("saturated")
     args = (Features(["decay"]), np.zeros((tk.S_COUNT, n)), np.ones((2, n)),

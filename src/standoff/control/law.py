@@ -183,7 +183,8 @@ def call_command(law, obs, prm):
     return law.command(obs, prm)
 
 
-@overload(call_command, inline="always", jit_options={"cache": True, "_nrt": False, "error_model": "numpy"})
+@overload(call_command, inline="always",
+          jit_options={"cache": True, "_nrt": False, "error_model": "numpy"})
 def _call_command(law, obs, prm):
     # the same Python function compiled for inlining into the engine (Numba IR inlining: no call,
     # no argument passing per evaluation)

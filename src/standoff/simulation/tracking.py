@@ -186,10 +186,10 @@ M_COUNT = 18
 
 
 # The kernel advances a *block* of rows in lockstep: the N UAVs of one run, or, in a batch that
-# allows it (``lane_eligible``), one UAV of each of up to LANES single-UAV runs. Block arrays are (component, row), so
-# that each component of the rows is contiguous and LLVM vectorizes the loops over the rows (4
-# rows per AVX2 instruction); p (P_COUNT, rows) holds each row's run parameters, the law's
-# parameter rows are (row, K). A row's arithmetic never depends on the other rows of a lane
+# allows it (``lane_eligible``), one UAV of each of up to LANES single-UAV runs. Block arrays are
+# (component, row), so that each component of the rows is contiguous and LLVM vectorizes the
+# loops over the rows (4 rows per AVX2 instruction); p (P_COUNT, rows) holds each row's run
+# parameters, the law's parameter rows are (row, K). A row's arithmetic never depends on the other rows of a lane
 # block, and the transcendental functions are the branch-free ``numerics.poly_*``, so a run gives
 # the same bits in any block and lane, vectorized or not (tested). The step loop's helpers are
 # ``forceinline``: as calls, passing their ~20 array arguments took a single run from 13.4 to
@@ -246,9 +246,8 @@ def _commands(F, state, meas, cs, p, tables, runs, t, law, lp, cmd, i):
             tau_i = temporal_phase(math.atan2(d * meas[1, i], meas[0, i]), table)
             dtau = separation_error(tau_j, tau_i, p[P_SEPARATION, i])
             v = follower_airspeed(p[P_AIRSPEED, i], p[P_AIRSPEED_MARGIN, i], dtau,
-                                         math.hypot(meas[0, j], meas[1, j]),
-                                         math.hypot(meas[0, i], meas[1, i]),
-                                         p[P_STANDOFF_RADIUS, i])
+                                  math.hypot(meas[0, j], meas[1, j]),
+                                  math.hypot(meas[0, i], meas[1, i]), p[P_STANDOFF_RADIUS, i])
     tx, ty = _assumed_velocity(F, p, state, i)
     obs = Observation(meas[0, i], d * meas[1, i], d * state[S_PSI, i], cs[0, i], d * cs[1, i],
                       v, tx, d * ty, t, p[P_STANDOFF_RADIUS, i],
@@ -708,7 +707,7 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dist, work, active, sens
         # Between samples (hold) the laws and the measurement stay as they are; without hold,
         # every stage re-measures (noise of this step) and re-evaluates the laws.
         hold = hold_steps > 0 or dropped or sensors
-        for s in range(3):      # stages 2-4 from st + h k_s at t + h (one copy of the inlined stage)
+        for s in range(3):      # stages 2-4: from st + h k_s at t + h (one inlined stage copy)
             h = dt if s == 2 else 0.5 * dt
             rk4_stage(st, slopes[s], h, tmp, active)
             _closed_loop(F, tmp, meas, noise, cs, p, tables, runs, t + h, env, not hold,
@@ -719,7 +718,7 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dist, work, active, sens
         if all_finite(st, active):
             continue
         for i in range(n):
-            if alive[i] and not all_finite(st[:, i:i + 1]):
+            if alive[i] and not all_finite(st[:, i:i + 1], active):
                 if not lanes:          # the run stops at its first non-finite UAV
                     status[b0], fail[b0, 0], fail[b0, 1] = 1, t + dt, i
                     return
