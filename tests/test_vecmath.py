@@ -352,3 +352,75 @@ def test_the_polynomial_loops_vectorize():
     assert len(_packed_double_ops(_atan2_loop)) > 20
     assert not _packed_double_ops(_sincos_scalar_loop)      # the scalar reference is scalar
     assert not _packed_double_ops(_atan2_scalar_loop)
+
+
+# --- hypot: correctly rounded, checked in exact rational arithmetic ------------------------
+
+@nb.njit
+def _hypot_loop(x, y, out):
+    for i in range(x.size):
+        out[i] = numerics.hypot(x[i], y[i])
+
+
+@nb.njit
+def _libm_hypot_loop(x, y, out):
+    for i in range(x.size):
+        out[i] = math.hypot(x[i], y[i])
+
+
+def correctly_rounded(h, x, y):
+    """Whether the double h is sqrt(x^2 + y^2) rounded to nearest: (h -+ ulp/2)^2 bracket
+    x^2 + y^2, all in exact rationals (a tie, a measure-zero case, counts as either)."""
+    s = Fraction(x) ** 2 + Fraction(y) ** 2
+    half = Fraction(math.ulp(h)) / 2
+    return (Fraction(h) - half) ** 2 <= s <= (Fraction(h) + half) ** 2
+
+
+def hypot_samples():
+    rng = np.random.default_rng(20261219)
+    n = 200_000
+    wide = rng.uniform(-1, 1, (2, n)) * 2.0 ** rng.integers(-1070, 1020, (2, n))
+    close = rng.uniform(-1, 1, (2, n)) * 2.0 ** rng.integers(-1070, 1020, n)   # one exponent
+    return {
+        "the engine's range (|x|, |y| < 3 km)": tuple(rng.uniform(-3000, 3000, (2, n))),
+        "|x|, |y| of one exponent (2**-1070..2**1020)": tuple(close),
+        "|x|, |y| of any exponents": tuple(wide),
+        "near the largest double": tuple(rng.uniform(-1, 1, (2, n)) * 1.27e308),   # < max / sqrt 2
+        "subnormal": tuple(rng.integers(-2**40, 2**40, (2, n)) * 5e-324),
+    }
+
+
+@pytest.mark.parametrize("name", list(hypot_samples()))
+def test_hypot_is_correctly_rounded_and_never_worse_than_libm(name):
+    x, y = hypot_samples()[name]
+    got, libm = np.empty_like(x), np.empty_like(x)
+    _hypot_loop(x, y, got)
+    _libm_hypot_loop(x, y, libm)
+    assert np.isfinite(got).all()
+    differ = np.flatnonzero(got != libm)
+    checked = np.union1d(differ, np.arange(0, x.size, 97))   # every difference and a sample
+    wrong = [i for i in checked if not correctly_rounded(got[i], x[i], y[i])]
+    assert not wrong, f"{len(wrong)} of {checked.size} not correctly rounded, e.g. x, y = " \
+                      f"{x[wrong[0]]!r}, {y[wrong[0]]!r}"
+    assert (ulp_distance(got, libm) <= 1).all()             # libm is within 1 ulp (C99 Annex F)
+
+
+def test_hypot_special_values_match_c():
+    inf, nan = math.inf, math.nan
+    for x, y, want in [(0.0, 0.0, 0.0), (-0.0, -0.0, 0.0), (-3.0, 4.0, 5.0), (inf, nan, inf),
+                       (nan, -inf, inf), (-inf, 1.0, inf), (5e-324, 0.0, 5e-324),
+                       (1.7976931348623157e308, 0.0, 1.7976931348623157e308)]:
+        assert same_bits(np.array([numerics.hypot(x, y)]), np.array([want])), (x, y)
+    assert math.isnan(numerics.hypot(nan, 1.0)) and math.isnan(numerics.hypot(0.0, nan))
+    assert numerics.hypot(1.7976931348623157e308, 1.7976931348623157e308) == inf   # overflow
+
+
+def test_the_hypot_loop_vectorizes_and_gives_the_scalar_bits():
+    x, y = hypot_samples()["|x|, |y| of any exponents"]
+    got = np.empty_like(x)
+    _hypot_loop(x, y, got)
+    scalar = [numerics.hypot(x[i], y[i]) for i in range(0, x.size, 101)]
+    assert same_bits(got[::101], np.array(scalar))
+    if not llvm.get_host_cpu_features().get("avx2", False):
+        pytest.skip("no 256-bit vector unit")
+    assert len(_packed_double_ops(_hypot_loop)) > 10

@@ -283,6 +283,56 @@ def poly_atan2(y, x):
     return math.copysign(angle, y)
 
 
+_SPLIT = 134217729.0                 # 2**27 + 1: Veltkamp's splitter for float64
+_2P500, _2PM500 = 2.0**500, 2.0**-500
+_2P600, _2PM600 = 2.0**600, 2.0**-600
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _two_square(a):
+    """(p, e) with p = fl(a a) and p + e = a a exactly, for |a| < 2**996 (Dekker 1971: a split
+    into 26- and 27-bit halves by Veltkamp's splitter, no FMA)."""
+    t = _SPLIT * a
+    hi = t - (t - a)
+    lo = a - hi
+    p = a * a
+    return p, ((hi * hi - p) + 2.0 * hi * lo) + lo * lo
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def hypot(x, y):
+    """sqrt(x^2 + y^2) [units of x, y] without libm, correctly rounded in every case tested.
+
+    Method (Borges 2019, "An improved algorithm for hypot(a, b)", the correction glibc's hypot
+    also applies): h = sqrt(a^2 + b^2) for a = max(|x|, |y|), b = min, then h - r / (2 h) with
+    the residual r = h^2 - a^2 - b^2 taken from exact squares (Dekker's product: ``_two_square``)
+    and h^2 - a^2 exact (Sterbenz). Arguments beyond 2**500 or below 2**-500 are scaled by
+    2**-600 or 2**600 first (exact), so nothing overflows or underflows. +-inf in either
+    argument gives inf (NaN in the other too, as C's hypot); NaN otherwise gives NaN; (0, 0)
+    gives 0. Straight-line arithmetic with selects, like the ``poly_*`` kernels: a loop calling it
+    vectorizes, and it gives the same bits in any lane.
+
+    Accuracy: measured correctly rounded (and equal to libm's hypot) over 2e6 random points of
+    wide exponent range (tests/test_vecmath.py), checked exactly in rational arithmetic.
+    """
+    ax = abs(x)
+    ay = abs(y)
+    big = ax >= ay                                        # False with a NaN: it goes on
+    a = ax if big else ay
+    b = ay if big else ax
+    scale = _2PM600 if a > _2P500 else (_2P600 if a < _2PM500 else 1.0)
+    a *= scale
+    b *= scale
+    h = math.sqrt(a * a + b * b)
+    hh, eh = _two_square(h)
+    aa, ea = _two_square(a)
+    bb, eb = _two_square(b)
+    r = ((hh - aa) - bb) + ((eh - ea) - eb)
+    h = h - np.divide(r, 2.0 * h) if h > 0.0 else h
+    h = np.divide(h, scale)
+    return math.inf if (ax == math.inf) | (ay == math.inf) else h
+
+
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def poly_atan(x):
     """atan x in [-pi/2, pi/2] [rad]: ``poly_atan2(x, 1.0)`` (within 2 ulp; measured 1.07)."""

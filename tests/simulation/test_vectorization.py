@@ -14,7 +14,7 @@ from standoff.simulation import tracking as tk
 from standoff.simulation.features import Features
 
 AVX2 = "+avx2" in llb.get_host_cpu_features().flatten()
-PACKED = re.compile(r"\bv(?:mul|add|sub|div)pd\s[^\n]*%ymm")
+PACKED = re.compile(r"\bv(?:mul|add|sub|div)pd\s[^\n]*%[yz]mm")
 
 
 def _lane_loop(row_function):
@@ -30,7 +30,7 @@ def _lane_loop(row_function):
     return nb.njit(error_model="numpy", _nrt=False)(loop)
 
 
-@pytest.mark.skipif(not AVX2, reason="the host CPU has no AVX2 (no 4-double vectors to find)")
+@pytest.mark.skipif(not AVX2, reason="the host CPU has no AVX2 (no 4- or 8-double vectors to find)")
 @pytest.mark.parametrize("row_function", ["commands", "rates"])
 def test_the_lane_loops_of_the_saturated_law_compile_to_packed_arithmetic(row_function):
     n = 16
@@ -43,3 +43,26 @@ def test_the_lane_loops_of_the_saturated_law_compile_to_packed_arithmetic(row_fu
     loop(*args)
     asm = loop.inspect_asm(loop.signatures[0])
     assert len(PACKED.findall(asm)) >= 4, f"the {row_function} loop is not vectorized"
+
+
+def _signals_loop(F, state, meas, cs, cmd, p, tables, runs, env, half, sig, tan_half0, growth,
+                  alive, m):
+    """One step's signals and metrics of a block (``_record`` and ``_update_metrics``)."""
+    tk._record(F, state, meas, cs, cmd, p, tables, runs, 0.0, 0.01, env, False, False, half, sig)
+    tk._update_metrics(F, sig, half, p, 0.0, 0.01, True, False, tan_half0, growth, alive, m)
+
+
+@pytest.mark.skipif(not AVX2, reason="the host CPU has no AVX2 (no 4- or 8-double vectors to find)")
+def test_the_signal_and_metric_loops_compile_to_packed_arithmetic():
+    # the distance (numerics.hypot, so a packed square root) and every metric fold of a step
+    n = 16
+    loop = nb.njit(error_model="numpy", _nrt=False)(_signals_loop)
+    loop(Features(["decay"]), np.ones((tk.S_COUNT, n)), np.ones((2, n)), np.ones((2, n)),
+         np.ones((tk.C_COUNT, n)), np.ones((tk.P_COUNT, n)), np.zeros((n, 1)),
+         np.zeros(n, dtype=np.int64), np.zeros((tk.E_COUNT, n)), np.zeros(n),
+         np.zeros((tk.R_COUNT, n)), np.ones(n), np.ones(n), np.ones(n, dtype=np.bool_),
+         np.zeros((tk.M_COUNT, n)))
+    asm = loop.inspect_asm(loop.signatures[0])
+    assert re.search(r"\bvsqrtpd\s[^\n]*%[yz]mm", asm), "the distance loop is not vectorized"
+    folds = re.findall(r"\bv(?:add|min|max|blendv)pd\s[^\n]*%[yz]mm", asm)
+    assert len(folds) >= 20, f"the metric loops are not vectorized ({len(folds)} packed folds)"

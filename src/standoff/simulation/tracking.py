@@ -56,7 +56,7 @@ from ..guidance.temporal_phase import (orbit_desired_heading_u, separation_error
 from ..models.kinematics import (constrain_inputs, heading_rate_lag, relative_velocity,
                                  relative_velocity_and_gain)
 from ..models.sensors import sample_and_hold, sensor_capacity
-from ..numerics import poly_sincos, wrap_to_pi
+from ..numerics import hypot, poly_sincos, wrap_to_pi
 from .features import Features, on
 from .result import Signal, SimulationResult, failure_records, late_start
 from .rk4 import all_finite, rk4_stage, rk4_update, run_seeds  # noqa: F401
@@ -387,8 +387,7 @@ def _record(F, state, meas, cs, cmd, p, tables, runs, t, t_next, env, full, last
     works in).
     """
     n = state.shape[1]
-    for i in range(n):
-        x, y, rd = state[S_X, i], state[S_Y, i], p[P_STANDOFF_RADIUS, i]
+    for i in range(n):      # what every step needs: one loop LLVM vectorizes (hypot: numerics)
         v, u = constrain_inputs(cmd[C_AIRSPEED, i], cmd[C_HEADING_RATE, i], p[P_MIN_AIRSPEED, i],
                                 p[P_MAX_AIRSPEED, i], p[P_MAX_HEADING_RATE, i])
         v = _applied_airspeed(F, state, i, v, p)
@@ -399,15 +398,22 @@ def _record(F, state, meas, cs, cmd, p, tables, runs, t, t_next, env, full, last
             u = state[S_PSI_RATE, i]
         out[R_HEADING_RATE, i] = u
         out[R_AIRSPEED, i] = v
-        out[R_DISTANCE, i] = math.hypot(x, y)
-        vx, vy = relative_velocity(v, cs[0, i], cs[1, i], env[E_TX, i], env[E_TY, i])
-        if full or last or not _uav_active(F, p, i, t_next):
-            out[R_COURSE_ERROR, i] = course_error_and_rate(x, y, vx, vy, rd)[0]
-        if on(F, "decay") and p[P_DECAY_RATE, i] > 0.0:
-            half[i] = course_error_half_tangent(x, y, vx, vy, rd)
+        out[R_DISTANCE, i] = hypot(state[S_X, i], state[S_Y, i])
         out[R_ACTIVE, i] = 1.0 if _uav_active(F, p, i, t) else 0.0
-        if not (full or (on(F, "separation") and p[P_SEPARATION, i] != 0.0)):
+    for i in range(n if full or last or on(F, "loss") else 0):
+        if full or last or not _uav_active(F, p, i, t_next):
+            vx, vy = _true_velocity(cs, env, out, i)
+            out[R_COURSE_ERROR, i] = course_error_and_rate(state[S_X, i], state[S_Y, i], vx, vy,
+                                                           p[P_STANDOFF_RADIUS, i])[0]
+    for i in range(n if on(F, "decay") else 0):
+        if p[P_DECAY_RATE, i] > 0.0:
+            vx, vy = _true_velocity(cs, env, out, i)
+            half[i] = course_error_half_tangent(state[S_X, i], state[S_Y, i], vx, vy,
+                                                p[P_STANDOFF_RADIUS, i])
+    for i in range(n if full or on(F, "separation") else 0):
+        if not (full or p[P_SEPARATION, i] != 0.0):
             continue
+        x, y = state[S_X, i], state[S_Y, i]
         table = tables[runs[i]]
         theta = math.atan2(p[P_DIRECTION, i] * y, x)
         out[R_CLOCK_ANGLE, i] = theta
@@ -431,7 +437,8 @@ def _record(F, state, meas, cs, cmd, p, tables, runs, t, t_next, env, full, last
         out[R_TGT_X, i] = state[S_TGTX, i]
         out[R_TGT_Y, i] = state[S_TGTY, i]
         out[R_THREAT_ANGLE, i] = threat_angle(x, y, psi)
-        out[R_HEADING_ERROR, i] = wrap_to_pi(psi - desired_course(x, y, psi, rd))
+        out[R_HEADING_ERROR, i] = wrap_to_pi(psi - desired_course(x, y, psi,
+                                                                  p[P_STANDOFF_RADIUS, i]))
     for i in range(n if on(F, "separation") else 0):   # else they stay 0
         out[R_SEPARATION_ERROR, i] = 0.0
         out[R_SPATIAL_ERROR, i] = 0.0
@@ -444,6 +451,13 @@ def _record(F, state, meas, cs, cmd, p, tables, runs, t, t_next, env, full, last
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
+def _true_velocity(cs, env, sig, i):
+    """Row i's true relative velocity (2.5) at its recorded airspeed (``sig[R_AIRSPEED]``) and
+    the true T of the step [m/s]."""
+    return relative_velocity(sig[R_AIRSPEED, i], cs[0, i], cs[1, i], env[E_TX, i], env[E_TY, i])
+
+
+@nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
 def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, alive, m):
     """Fold the signals of one step into the streaming metrics (``m`` is (M_COUNT, rows)).
 
@@ -453,35 +467,58 @@ def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, alive
     before it is lost) is the final one. Rows not ``alive`` (a stopped run of a lane block) and
     lost UAVs are skipped.
     """
-    for i in range(sig.shape[1]):
-        if sig[R_ACTIVE, i] < 0.5 or not alive[i]:
-            continue
+    n = sig.shape[1]
+    for i in range(n):
+        ok = _counted(sig, alive, i)
         rd = p[P_STANDOFF_RADIUS, i]
+        err = abs(sig[R_DISTANCE, i] - rd)
+        m[M_STEPS, i] += 1.0 if ok else 0.0
+        m[M_FINAL_DISTANCE_ERROR, i] = err if ok else m[M_FINAL_DISTANCE_ERROR, i]
+        m[M_LAST_OUTSIDE, i] = t if ok & (err > 0.05 * rd) else m[M_LAST_OUTSIDE, i]
+    for i in range(n if late else 0):
+        ok = _counted(sig, alive, i)
+        m[M_LATE_DISTANCE_ERROR, i] += (abs(sig[R_DISTANCE, i] - p[P_STANDOFF_RADIUS, i]) if ok
+                                        else 0.0)
+        m[M_LATE_STEPS, i] += 1.0 if ok else 0.0
+    for i in range(n if late and on(F, "separation") else 0):   # else the errors stay 0
+        ok = _counted(sig, alive, i)
+        m[M_LATE_SEPARATION_ERROR, i] += abs(sig[R_SEPARATION_ERROR, i]) if ok else 0.0
+        m[M_LATE_SPATIAL_ERROR, i] += abs(sig[R_SPATIAL_ERROR, i]) if ok else 0.0
+    for i in range(n):
+        ok = _counted(sig, alive, i)
         r = sig[R_DISTANCE, i]
-        err = abs(r - rd)
-        m[M_STEPS, i] += 1.0
-        if late:
-            m[M_LATE_DISTANCE_ERROR, i] += err
-            m[M_LATE_STEPS, i] += 1.0
-            m[M_LATE_SEPARATION_ERROR, i] += abs(sig[R_SEPARATION_ERROR, i])
-            m[M_LATE_SPATIAL_ERROR, i] += abs(sig[R_SPATIAL_ERROR, i])
-        if err > 0.05 * rd:
-            m[M_LAST_OUTSIDE, i] = t
-        if abs(sig[R_HEADING_RATE, i]) >= p[P_MAX_HEADING_RATE, i] * (1.0 - 1e-12):
-            m[M_SATURATED_STEPS, i] += 1.0
-        m[M_MIN_DISTANCE, i] = min(m[M_MIN_DISTANCE, i], r)
-        m[M_MAX_DISTANCE, i] = max(m[M_MAX_DISTANCE, i], r)
-        if on(F, "threat") and p[P_THREAT_RADIUS, i] > 0.0 and r < p[P_THREAT_RADIUS, i]:
-            m[M_EXPOSURE_TIME, i] += dt
-        m[M_MIN_AIRSPEED, i] = min(m[M_MIN_AIRSPEED, i], sig[R_AIRSPEED, i])
-        m[M_MAX_AIRSPEED, i] = max(m[M_MAX_AIRSPEED, i], sig[R_AIRSPEED, i])
+        m[M_MIN_DISTANCE, i] = min(m[M_MIN_DISTANCE, i], r) if ok else m[M_MIN_DISTANCE, i]
+        m[M_MAX_DISTANCE, i] = max(m[M_MAX_DISTANCE, i], r) if ok else m[M_MAX_DISTANCE, i]
+    for i in range(n):
+        ok = _counted(sig, alive, i)
+        v = sig[R_AIRSPEED, i]
+        m[M_MIN_AIRSPEED, i] = min(m[M_MIN_AIRSPEED, i], v) if ok else m[M_MIN_AIRSPEED, i]
+        m[M_MAX_AIRSPEED, i] = max(m[M_MAX_AIRSPEED, i], v) if ok else m[M_MAX_AIRSPEED, i]
+    for i in range(n):
+        ok = _counted(sig, alive, i)
+        u = sig[R_HEADING_RATE, i]
+        saturated = abs(u) >= p[P_MAX_HEADING_RATE, i] * (1.0 - 1e-12)
+        m[M_SATURATED_STEPS, i] += 1.0 if ok & saturated else 0.0
+        m[M_CONTROL_EFFORT, i] += u * u * dt if ok else 0.0
+    for i in range(n if on(F, "threat") else 0):
+        inside = (p[P_THREAT_RADIUS, i] > 0.0) & (sig[R_DISTANCE, i] < p[P_THREAT_RADIUS, i])
+        m[M_EXPOSURE_TIME, i] += dt if _counted(sig, alive, i) & inside else 0.0
+    for i in range(n if on(F, "decay") else 0):
         den = tan_half0[i]
-        if on(F, "decay") and p[P_DECAY_RATE, i] > 0.0 and den > 0.0 and half[i] > HALF_TAN_FLOOR:
-            m[M_DECAY_RATIO, i] = max(m[M_DECAY_RATIO, i], half[i] * growth[i] / den)
-        m[M_FINAL_DISTANCE_ERROR, i] = err
-        if last or not _uav_active(F, p, i, t + dt):
-            m[M_FINAL_COURSE_ERROR, i] = abs(sig[R_COURSE_ERROR, i])
-        m[M_CONTROL_EFFORT, i] += sig[R_HEADING_RATE, i] * sig[R_HEADING_RATE, i] * dt
+        kept = (_counted(sig, alive, i) & (p[P_DECAY_RATE, i] > 0.0) & (den > 0.0)
+                & (half[i] > HALF_TAN_FLOOR))
+        ratio = max(m[M_DECAY_RATIO, i], np.divide(half[i] * growth[i], den))
+        m[M_DECAY_RATIO, i] = ratio if kept else m[M_DECAY_RATIO, i]
+    for i in range(n):
+        final = _counted(sig, alive, i) & (last or not _uav_active(F, p, i, t + dt))
+        m[M_FINAL_COURSE_ERROR, i] = (abs(sig[R_COURSE_ERROR, i]) if final
+                                      else m[M_FINAL_COURSE_ERROR, i])
+
+
+@nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
+def _counted(sig, alive, i):
+    """Whether row i's step enters the metrics: its UAV flies and its run has not stopped."""
+    return (sig[R_ACTIVE, i] >= 0.5) & alive[i]
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
