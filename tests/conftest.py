@@ -1,11 +1,17 @@
 """Shared fixtures: the shipped ch3 scenarios and a cache of their runs (one per process)."""
 
+import os
 from functools import cache
 
 import pytest
 
 from standoff.scenarios.registry import load_scenario
 from standoff.scenarios.runner import run
+
+# One compilation of the tracking engine per law (simulation/tracking.py, ``compiled_features``):
+# the suite is mostly compilation. test_features.py checks the bits against the production
+# compilations, which compile in only what a batch uses.
+os.environ.setdefault("STANDOFF_COMPILE_ALL_PARTS", "1")
 
 
 @cache

@@ -95,3 +95,28 @@ def test_lane_blocks_hold_at_most_lanes_rows_and_keep_every_thread_busy(threads)
         if n >= threads:                                            # every thread has blocks,
             assert blocks % threads == 0                            # as many each
     assert tk.lane_blocks(23, 2) == 2                               # 12 + 11, not 16 + 7
+
+
+@pytest.mark.parametrize("sid, sets", [
+    ("ch3.s1", ["duration=20.0"]),                               # lanes, the decay group only
+    ("ch5.s1", ["duration=20.0"]),                               # 3 UAVs, the temporal group
+    ("world.ch3_turbulence", ["duration=20.0"]),                 # the world and sensor groups
+])
+def test_compiling_every_part_in_changes_no_bit(monkeypatch, sid, sets):
+    # GIVEN a batch compiled with only the parts it uses (production) and with every part
+    # (STANDOFF_COMPILE_ALL_PARTS=1, the test suite's setting): bit-identical results
+    sc = load_scenario(sid, sets)
+    poses = np.repeat(tk.initial_poses(sc)[None], 3, axis=0)
+    poses[1:, :, 2] += np.array([0.4, -1.1])[:, None]
+    got = {}
+    for flag in ("0", "1"):
+        monkeypatch.setenv("STANDOFF_COMPILE_ALL_PARTS", flag)
+        got[flag] = tk.simulate_tracking(sc, poses=poses)
+    assert tk.batch_features(tk.parameter_row(sc)[None],
+                             np.zeros((1, 0, tk.D_COUNT))).names < tk.ALL_PARTS.names
+    for name, value in got["0"].final.items():
+        assert np.array_equal(value, got["1"].final[name], equal_nan=True), name
+    for name, value in got["0"].metrics.items():
+        assert np.array_equal(value, got["1"].metrics[name], equal_nan=True), name
+    for name, sig in got["0"].signals.items():
+        assert np.array_equal(sig.values, got["1"].signals[name].values, equal_nan=True), name

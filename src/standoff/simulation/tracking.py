@@ -37,6 +37,7 @@ records (T, B, N, R_COUNT), metrics (B, N, M_COUNT).
 """
 
 import math
+import os
 from collections import namedtuple
 
 import numba as nb
@@ -613,13 +614,17 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
     p = np.empty((P_COUNT, n))
     lp = np.empty((n, law_params.shape[1]))      # (row, K): a law reads its row lp[i]
     m = np.empty((M_COUNT, n))
-    for i in range(n):
+    for i in range(n):          # element loops, not slice copies: less to compile per law
         runs[i], uavs[i] = (b0 + i, 0) if lanes else (b0, i)
         b, u = runs[i], uavs[i]
-        st[:, i] = state[b, u]
-        p[:, i] = params[b]
-        lp[i] = law_params[b]
-        m[:, i] = metrics[b, u]
+        for c in range(S_COUNT):
+            st[c, i] = state[b, u, c]
+        for c in range(P_COUNT):
+            p[c, i] = params[b, c]
+        for c in range(law_params.shape[1]):
+            lp[i, c] = law_params[b, c]
+        for c in range(M_COUNT):
+            m[c, i] = metrics[b, u, c]
     np.random.seed(seeds[b0])
     work = _Work(np.zeros_like(st), np.zeros_like(st), np.zeros_like(st), np.zeros_like(st),
                  st.copy(), np.empty((2, n)), np.zeros((2, n)), np.empty((2, n)),
@@ -664,8 +669,10 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
     _advance(law, F, lanes, st, p, lp, m, runs, tables, dists[b0], work, active, sensors, gnss,
              track, windows, held, b0, dt, n_steps, record_every, rec, uavs, status, fail)
     for i in range(n):
-        state[runs[i], uavs[i]] = st[:, i] if work.alive[i] else work.stopped[:, i]
-        metrics[runs[i], uavs[i]] = m[:, i]
+        for c in range(S_COUNT):
+            state[runs[i], uavs[i], c] = st[c, i] if work.alive[i] else work.stopped[c, i]
+        for c in range(M_COUNT):
+            metrics[runs[i], uavs[i], c] = m[c, i]
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
@@ -977,6 +984,18 @@ def batch_features(params, dists):
                      for name in group])
 
 
+#: Every optional part: what a batch compiles in with STANDOFF_COMPILE_ALL_PARTS=1.
+ALL_PARTS = Features([name for group in PART_GROUPS for name in group])
+
+
+def compiled_features(used):
+    """The parts a batch compiles in: the groups it uses (``used``, ``batch_features``), or
+    ``ALL_PARTS`` when the environment sets STANDOFF_COMPILE_ALL_PARTS=1: one compilation per
+    law instead of a few, each run a little slower (the test suite's choice: it is mostly
+    compilation). A run's bits do not depend on it (tests/simulation/test_features.py)."""
+    return ALL_PARTS if os.environ.get("STANDOFF_COMPILE_ALL_PARTS") == "1" else used
+
+
 def lane_eligible(names, n_uavs):
     """True when runs of a batch can advance in lockstep, LANES per thread: one UAV per run (a
     run's rows are its UAVs otherwise), no random draws inside the kernel and no per-run decision
@@ -1048,7 +1067,7 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, 
     features = batch_features(params, dists)
     lanes = lane_eligible(features.names, n_uav)
     blocks = lane_blocks(n_runs, nb.get_num_threads()) if lanes else n_runs
-    simulate_tracking_batch(law, features, lanes, blocks, state, params,
+    simulate_tracking_batch(law, compiled_features(features), lanes, blocks, state, params,
                             np.ascontiguousarray(law_params), tables, dists,
                             np.ascontiguousarray(seeds, dtype=np.int64), config.dt, n_steps,
                             every if record else 0, rec, metrics, status, fail)
