@@ -15,12 +15,14 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 # The suite compiles every optional part of the tracking engine in, one compilation per law
-# (tests/conftest.py); warm compiles the two simulators so, once, serially, before two test
-# workers would both compile them.
+# (tests/conftest.py); warm compiles the two simulators so, once each (side by side), before two
+# test workers would both compile the same one.
 warm test fuzz: export STANDOFF_COMPILE_ALL_PARTS = 1
 warm: $(STAMP)
-	$(VENV)/bin/standoff run ch3.s1 --set duration=0.1 --no-plots --force --out $(VENV)/warm/ch3 >/dev/null
-	$(VENV)/bin/standoff run ch6.s1 --set duration=0.1 --no-plots --force --out $(VENV)/warm/ch6 >/dev/null
+	$(VENV)/bin/standoff run ch3.s1 --set duration=0.1 --no-plots --force --out $(VENV)/warm/ch3 >/dev/null & \
+	pid=$$!; \
+	$(VENV)/bin/standoff run ch6.s1 --set duration=0.1 --no-plots --force --out $(VENV)/warm/ch6 >/dev/null; \
+	status=$$?; wait $$pid && exit $$status
 
 test: warm
 	OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -n 2 --dist loadfile

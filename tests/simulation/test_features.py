@@ -99,7 +99,7 @@ def test_lane_blocks_hold_at_most_lanes_rows_and_keep_every_thread_busy(threads)
 
 @pytest.mark.parametrize("sid, sets", [
     ("ch3.s1", ["duration=20.0"]),                               # lanes, the decay group only
-    ("ch5.s1", ["duration=20.0"]),                               # 3 UAVs, the temporal group
+    ("ch5.s1", ["duration=20.0", 'control.airspeed_law="constant"']),   # 3 UAVs, the same
     ("world.ch3_turbulence", ["duration=20.0"]),                 # the world and sensor groups
 ])
 def test_compiling_every_part_in_changes_no_bit(monkeypatch, sid, sets):
