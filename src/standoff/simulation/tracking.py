@@ -196,9 +196,10 @@ M_COUNT = 18
 # ``forceinline``: as calls, passing their ~20 array arguments took a single run from 13.4 to
 # 23 ms.
 
-#: Runs advanced in lockstep by one thread when the batch allows it (``lane_eligible``); 16, 32
-#: and 64 measured 5.7, 6.0 and 7.0e6 steps/s on one thread (lattice, 2026-12-18).
-LANES = 64
+#: Runs advanced in lockstep by one thread when the batch allows it (``lane_eligible``). Lattice,
+#: steps/s on 1 and 2 threads (2026-12-21, AVX-512): 64 rows 1.0e7 and 2.2e7, 128 1.4e7 and
+#: 2.7e7, 256 1.6e7 and 3.1e7, 512 1.55e7 and 3.15e7 (a loop's fixed cost over more rows).
+LANES = 256
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
