@@ -2,6 +2,7 @@
 80-bit long double (and libm), special values, and the same bits scalar and vectorized."""
 
 import math
+import platform
 import re
 from fractions import Fraction
 
@@ -354,8 +355,7 @@ def test_the_polynomial_loops_vectorize():
     assert not _packed_double_ops(_atan2_scalar_loop)
 
 
-# --- hypot: correctly rounded, checked in exact rational arithmetic ------------------------
-
+# --- hypot: glibc's bits, within 1 ulp, checked in exact rational arithmetic -----------------
 @nb.njit
 def _hypot_loop(x, y, out):
     for i in range(x.size):
@@ -368,12 +368,16 @@ def _libm_hypot_loop(x, y, out):
         out[i] = math.hypot(x[i], y[i])
 
 
-def correctly_rounded(h, x, y):
-    """Whether the double h is sqrt(x^2 + y^2) rounded to nearest: (h -+ ulp/2)^2 bracket
-    x^2 + y^2, all in exact rationals (a tie, a measure-zero case, counts as either)."""
+def within_one_ulp(h, x, y):
+    """Whether the double h is within 1 ulp of sqrt(x^2 + y^2): (h -+ ulp)^2 bracket x^2 + y^2,
+    in exact rationals."""
     s = Fraction(x) ** 2 + Fraction(y) ** 2
-    half = Fraction(math.ulp(h)) / 2
-    return (Fraction(h) - half) ** 2 <= s <= (Fraction(h) + half) ** 2
+    u = Fraction(math.ulp(h))
+    return (Fraction(h) - u) ** 2 <= s <= (Fraction(h) + u) ** 2
+
+
+GLIBC = platform.libc_ver()[0] == "glibc" and tuple(
+    int(v) for v in platform.libc_ver()[1].split(".")[:2]) >= (2, 35)
 
 
 def hypot_samples():
@@ -391,18 +395,25 @@ def hypot_samples():
 
 
 @pytest.mark.parametrize("name", list(hypot_samples()))
-def test_hypot_is_correctly_rounded_and_never_worse_than_libm(name):
+def test_hypot_is_within_one_ulp(name):
+    x, y = hypot_samples()[name]
+    got = np.empty_like(x)
+    _hypot_loop(x, y, got)
+    assert np.isfinite(got).all()
+    wrong = [i for i in range(0, x.size, 97) if not within_one_ulp(got[i], x[i], y[i])]
+    assert not wrong, f"{len(wrong)} points off by more than 1 ulp, e.g. x, y = " \
+                      f"{x[wrong[0]]!r}, {y[wrong[0]]!r}"
+
+
+@pytest.mark.skipif(not GLIBC, reason="libm is not glibc >= 2.35, whose hypot it reproduces")
+@pytest.mark.parametrize("name", list(hypot_samples()))
+def test_hypot_gives_glibcs_bits(name):
+    # the engine's distance was libm's hypot: the same bits keep every metric as it was
     x, y = hypot_samples()[name]
     got, libm = np.empty_like(x), np.empty_like(x)
     _hypot_loop(x, y, got)
     _libm_hypot_loop(x, y, libm)
-    assert np.isfinite(got).all()
-    differ = np.flatnonzero(got != libm)
-    checked = np.union1d(differ, np.arange(0, x.size, 97))   # every difference and a sample
-    wrong = [i for i in checked if not correctly_rounded(got[i], x[i], y[i])]
-    assert not wrong, f"{len(wrong)} of {checked.size} not correctly rounded, e.g. x, y = " \
-                      f"{x[wrong[0]]!r}, {y[wrong[0]]!r}"
-    assert (ulp_distance(got, libm) <= 1).all()             # libm is within 1 ulp (C99 Annex F)
+    assert same_bits(got, libm)
 
 
 def test_hypot_special_values_match_c():

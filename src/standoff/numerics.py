@@ -283,53 +283,49 @@ def poly_atan2(y, x):
     return math.copysign(angle, y)
 
 
-_SPLIT = 134217729.0                 # 2**27 + 1: Veltkamp's splitter for float64
-_2P500, _2PM500 = 2.0**500, 2.0**-500
+_2P511, _2PM459, _2PM54 = 2.0**511, 2.0**-459, 2.0**-54
 _2P600, _2PM600 = 2.0**600, 2.0**-600
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def _two_square(a):
-    """(p, e) with p = fl(a a) and p + e = a a exactly, for |a| < 2**996 (Dekker 1971: a split
-    into 26- and 27-bit halves by Veltkamp's splitter, no FMA)."""
-    t = _SPLIT * a
-    hi = t - (t - a)
-    lo = a - hi
-    p = a * a
-    return p, ((hi * hi - p) + 2.0 * hi * lo) + lo * lo
+def _corrected_hypot(a, b):
+    """sqrt(a^2 + b^2) for a >= b >= 0 whose squares neither overflow nor underflow, corrected
+    by Borges 2019 ("An improved algorithm for hypot(a, b)", MyHypot3): h = fl(sqrt(a^2 + b^2))
+    less r / (2 h), the residual r = h^2 - a^2 - b^2 rewritten around d = h - b (h <= 2 b) or
+    d = h - a so that it is computed with little cancellation."""
+    h = math.sqrt(a * a + b * b)
+    near = h <= 2.0 * b
+    d = h - (b if near else a)
+    t1 = a * (2.0 * d - a) if near else 2.0 * d * (a - 2.0 * b)
+    t2 = (d - 2.0 * (a - b)) * d if near else (4.0 * d - b) * b + d * d
+    return h - np.divide(t1 + t2, 2.0 * h)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def hypot(x, y):
-    """sqrt(x^2 + y^2) [units of x, y] without libm, correctly rounded in every case tested.
+    """sqrt(x^2 + y^2) [units of x, y], the bits of glibc's hypot without libm.
 
-    Method (Borges 2019, "An improved algorithm for hypot(a, b)", the correction glibc's hypot
-    also applies): h = sqrt(a^2 + b^2) for a = max(|x|, |y|), b = min, then h - r / (2 h) with
-    the residual r = h^2 - a^2 - b^2 taken from exact squares (Dekker's product: ``_two_square``)
-    and h^2 - a^2 exact (Sterbenz). Arguments beyond 2**500 or below 2**-500 are scaled by
-    2**-600 or 2**600 first (exact), so nothing overflows or underflows. +-inf in either
-    argument gives inf (NaN in the other too, as C's hypot); NaN otherwise gives NaN; (0, 0)
-    gives 0. Straight-line arithmetic with selects, like the ``poly_*`` kernels: a loop calling it
-    vectorizes, and it gives the same bits in any lane.
+    Method: glibc 2.35's ``__hypot`` without FMA (sysdeps/ieee754/dbl-64/e_hypot.c, Borges
+    2019 with ~0.8 ulp, ``_corrected_hypot``), in selects: a = max(|x|, |y|), b = min; a + b when
+    b <= 2**-54 a (or a >= 2**54 b for b < 2**-459); else the corrected root, scaled by 2**-600
+    for a > 2**511 and by 2**600 for b < 2**-459 (exact). +-inf in either argument gives inf
+    (NaN in the other too, as C's hypot); NaN otherwise gives NaN. Straight-line arithmetic with
+    selects, like the ``poly_*`` kernels: a loop calling it vectorizes, and it gives the same bits
+    in any lane.
 
-    Accuracy: measured correctly rounded (and equal to libm's hypot) over 2e6 random points of
-    wide exponent range (tests/test_vecmath.py), checked exactly in rational arithmetic.
+    Why glibc's: the engine recorded ``math.hypot`` (libm) before, and these are its bits on every
+    point tested (1e6 random points of wide exponent range in tests/test_vecmath.py, 8e6 when
+    written), so no metric moved; within 1 ulp of the exact value (checked in rationals).
     """
     ax = abs(x)
     ay = abs(y)
-    big = ax >= ay                                        # False with a NaN: it goes on
-    a = ax if big else ay
-    b = ay if big else ax
-    scale = _2PM600 if a > _2P500 else (_2P600 if a < _2PM500 else 1.0)
-    a *= scale
-    b *= scale
-    h = math.sqrt(a * a + b * b)
-    hh, eh = _two_square(h)
-    aa, ea = _two_square(a)
-    bb, eb = _two_square(b)
-    r = ((hh - aa) - bb) + ((eh - ea) - eb)
-    h = h - np.divide(r, 2.0 * h) if h > 0.0 else h
-    h = np.divide(h, scale)
+    a = ay if ax < ay else ax                             # as glibc: a NaN x stays in a
+    b = ax if ax < ay else ay
+    tiny = b < _2PM459
+    scale = _2PM600 if a > _2P511 else (_2P600 if tiny else 1.0)
+    h = np.divide(_corrected_hypot(a * scale, b * scale), scale)
+    far = a >= np.divide(b, _2PM54) if tiny else b <= a * _2PM54
+    h = a + b if far else h
     return math.inf if (ax == math.inf) | (ay == math.inf) else h
 
 
