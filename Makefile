@@ -15,8 +15,8 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 # The suite compiles every optional part of the tracking engine in, one compilation per law
-# (tests/conftest.py); warm compiles the two simulators so, once each (side by side), before two
-# test workers would both compile the same one.
+# (tests/conftest.py). warm compiles the two simulators that way, side by side, before two test
+# workers would both compile the same one.
 warm test fuzz: export STANDOFF_COMPILE_ALL_PARTS = 1
 warm: $(STAMP)
 	$(VENV)/bin/standoff run ch3.s1 --set duration=0.1 --no-plots --force --out $(VENV)/warm/ch3 >/dev/null & \

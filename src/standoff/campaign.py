@@ -54,9 +54,9 @@ from .errors import InputError
 CHUNK_SIZE = 256
 #: Default cases per simulator batch (a multiple of CHUNK_SIZE, so chunks are drawn once).
 #: Large, because a campaign groups a batch's cases by horizon (one kernel call per group) and
-#: the kernel's lane blocks fill only with many cases per group. thm3.1 (~50 horizons): 4096
-#: cases 52.4 s in batches of 1024, 29.7 s in one; 8192 cases 58.9 s in two, 44.7 s in one;
-#: 16384 cases 97.6 s in two, 99.5 s in one (peak RSS 221 and 246 MB).
+#: the kernel's lane blocks fill only with many cases per group. thm3.1 (~50 horizons, LANES
+#: 64): 4096 cases 52.4 s in batches of 1024, 29.7 s in one; 8192 cases 58.9 s in two, 44.7 s
+#: in one; 16384 cases 97.6 s in two, 99.5 s in one (peak RSS 221 and 246 MB).
 DEFAULT_BATCH_SIZE = 8192
 #: Multiples of the derived horizon at which inconclusive cases are re-run; the last is the cap.
 HORIZON_FACTORS = (2.0, 4.0)
