@@ -5,7 +5,7 @@ import math
 import numpy as np
 from hypothesis import given, strategies as st
 
-from standoff.numerics import half_open, saturate, wrap_to_pi, wrap_to_pi_u
+from standoff.numerics import R2_EPSILON, R_EPSILON, half_open, saturate, wrap_to_pi, wrap_to_pi_u
 
 
 @given(st.floats(-1e6, 1e6))
@@ -41,3 +41,10 @@ def test_half_open_is_the_exact_wrap_of_an_arctangent(a):
 def test_half_open_keeps_what_wrap_to_pi_rounds_away():
     assert half_open(1e-20) == 1e-20 and wrap_to_pi(1e-20) == 0.0
     assert half_open(-0.0) == 0.0 and half_open(math.pi) == -math.pi == half_open(-math.pi)
+
+
+def test_r2_epsilon_is_the_edge_of_r_epsilon_in_squares():
+    # sqrt is correctly rounded, hence monotone: fl(sqrt(s)) < R_EPSILON for every s below the
+    # edge and >= R_EPSILON from it on, so deciding r < R_EPSILON on s = r^2 changes nothing
+    below = np.nextafter(R2_EPSILON, 0.0)
+    assert math.sqrt(below) < R_EPSILON <= math.sqrt(R2_EPSILON)

@@ -12,6 +12,9 @@ import numpy as np
 
 #: Distances below this are treated as zero [m]; far below any sensor resolution.
 R_EPSILON = 1e-9
+#: r < R_EPSILON decided on r^2 = x^2 + y^2 before its root: fl(sqrt(s)) < R_EPSILON exactly when
+#: s < R2_EPSILON (sqrt is correctly rounded and monotone; tests/test_numerics.py checks the edge).
+R2_EPSILON = R_EPSILON * R_EPSILON
 #: Speeds below this are treated as zero [m/s]; guards divisions by v_r.
 V_EPSILON = 1e-9
 #: Generic guard for divisions by a non-negative quantity (dimensionless).
@@ -283,7 +286,7 @@ def poly_atan2(y, x):
     return math.copysign(angle, y)
 
 
-_2P511, _2PM459, _2PM54 = 2.0**511, 2.0**-459, 2.0**-54
+_2P511, _2PM459, _2PM54, _2P54 = 2.0**511, 2.0**-459, 2.0**-54, 2.0**54
 _2P600, _2PM600 = 2.0**600, 2.0**-600
 
 
@@ -322,9 +325,12 @@ def hypot(x, y):
     a = ay if ax < ay else ax                             # as glibc: a NaN x stays in a
     b = ax if ax < ay else ay
     tiny = b < _2PM459
-    scale = _2PM600 if a > _2P511 else (_2P600 if tiny else 1.0)
-    h = np.divide(_corrected_hypot(a * scale, b * scale), scale)
-    far = a >= np.divide(b, _2PM54) if tiny else b <= a * _2PM54
+    big = a > _2P511
+    scale = _2PM600 if big else (_2P600 if tiny else 1.0)
+    # glibc divides by the scale and by 2**-54; a power of two's reciprocal is exact, so the
+    # products are the same correctly rounded values, without a division in every lane.
+    h = _corrected_hypot(a * scale, b * scale) * (_2P600 if big else (_2PM600 if tiny else 1.0))
+    far = a >= b * _2P54 if tiny else b <= a * _2PM54
     h = a + b if far else h
     return math.inf if (ax == math.inf) | (ay == math.inf) else h
 

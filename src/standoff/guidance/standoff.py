@@ -9,7 +9,7 @@ import math
 
 import numba as nb
 
-from ..numerics import R_EPSILON, half_open, poly_atan2, ufunc_twin, wrap_to_pi
+from ..numerics import R2_EPSILON, R_EPSILON, half_open, poly_atan2, ufunc_twin, wrap_to_pi
 
 _F8_3 = "float64(float64,float64,float64)"
 _F8_4 = "float64(float64,float64,float64,float64)"
@@ -104,24 +104,30 @@ def course_error_and_rate(x_r, y_r, v_x, v_y, standoff_radius):
     r = sqrt(x_r^2 + y_r^2) and v_r = sqrt(v_x^2 + v_y^2) (not hypot, a libm call: the hot path
     of the simulators, whose lane loops it would keep from vectorizing; finite for
     |x_r|, |y_r|, |v_x|, |v_y| < 1e154).
+    In a loop over lanes both sides of the r = 0 switch are computed (selects), so the switch
+    shares the one root and the one division: r = 0 is decided on r^2 (``R2_EPSILON``), the
+    root is v_r there and r elsewhere, and (3.6)'s 4 v_r / r_d and (3.5)'s quotient are one
+    quotient of selected operands; the same operations on the same operands as each branch
+    alone, hence the same bits.
     """
-    r, radial, tangential, sin_phi, s, c = _course_error_terms(x_r, y_r, v_x, v_y, standoff_radius)
-    if r < R_EPSILON:
-        return 0.0, 4.0 * math.sqrt(v_x * v_x + v_y * v_y) / standoff_radius
-    return half_open(poly_atan2(s, c)), _orbit_course_rate(r, radial, tangential, sin_phi)
+    rr = x_r * x_r + y_r * y_r
+    centre = rr < R2_EPSILON                            # r < R_EPSILON
+    root = math.sqrt(v_x * v_x + v_y * v_y if centre else rr)     # v_r at r = 0, else r
+    radial, tangential, sin_phi, s, c = _course_error_terms(x_r, y_r, v_x, v_y, root,
+                                                            standoff_radius)
+    rate = ((4.0 * root if centre else tangential + sin_phi * radial)          # (3.6) | (3.5)
+            / (standoff_radius if centre else root * root))
+    return (0.0 if centre else half_open(poly_atan2(s, c))), rate
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _course_error_terms(x_r, y_r, v_x, v_y, standoff_radius):
-    """(r, r v_r cos a, r v_r sin a, sin phi, s, c) with a = chi - theta and chi_e = atan2(s, c)
-    (``course_error_and_rate``); at r < R_EPSILON only r is meaningful."""
-    r = math.sqrt(x_r * x_r + y_r * y_r)
-    if r < R_EPSILON:
-        return r, 0.0, 0.0, 0.0, 0.0, 1.0
-    cos_phi, sin_phi = approach_rotation(r, standoff_radius)
+def _course_error_terms(x_r, y_r, v_x, v_y, distance, standoff_radius):
+    """(r v_r cos a, r v_r sin a, sin phi, s, c) at r = ``distance``, with a = chi - theta and
+    chi_e = atan2(s, c) (``course_error_and_rate``); meaningful for r >= R_EPSILON."""
+    cos_phi, sin_phi = approach_rotation(distance, standoff_radius)
     radial = x_r * v_x + y_r * v_y                     # r v_r cos(chi - theta)
     tangential = x_r * v_y - y_r * v_x                 # r v_r sin(chi - theta)
-    return (r, radial, tangential, sin_phi, tangential * cos_phi - radial * sin_phi,
+    return (radial, tangential, sin_phi, tangential * cos_phi - radial * sin_phi,
             radial * cos_phi + tangential * sin_phi)
 
 
@@ -130,12 +136,17 @@ def course_error_half_tangent(x_r, y_r, v_x, v_y, standoff_radius):
     """|tan(chi_e / 2)| of (3.4) without trigonometry [-]: with chi_e = atan2(s, c) and
     rho = sqrt(s^2 + c^2), tan(chi_e / 2) = s / (rho + c) = (rho - c) / s (the half-angle
     identities; the first form for c >= 0, the second for c < 0, each free of cancellation).
-    0 at r = 0 (chi_e = 0 there, (3.1)); inf at chi_e = pi exactly. The quantity of Lemma 3.3."""
-    r, _, _, _, s, c = _course_error_terms(x_r, y_r, v_x, v_y, standoff_radius)
+    0 at r = 0 (chi_e = 0 there, (3.1)); inf at chi_e = pi exactly. The quantity of Lemma 3.3.
+    The two forms are one quotient of selected operands (one division in a lane loop)."""
+    rr = x_r * x_r + y_r * y_r
+    _, _, _, s, c = _course_error_terms(x_r, y_r, v_x, v_y, math.sqrt(rr), standoff_radius)
+    centre = rr < R2_EPSILON                            # r < R_EPSILON: chi_e = 0
+    s = 0.0 if centre else s
+    c = 1.0 if centre else c
     rho = math.sqrt(s * s + c * c)
-    if c >= 0.0:
-        return abs(s) / (rho + c) if rho > 0.0 else 0.0
-    return (rho - c) / abs(s) if s != 0.0 else math.inf
+    ahead = c >= 0.0
+    q = (abs(s) if ahead else rho - c) / (rho + c if ahead else abs(s))
+    return (q if rho > 0.0 else 0.0) if ahead else (q if s != 0.0 else math.inf)
 
 
 @nb.njit(cache=True, error_model="numpy")
