@@ -16,10 +16,9 @@ import argparse
 import json
 import os
 import statistics
-import subprocess
-import sys
-import tempfile
 from pathlib import Path
+
+from standoff.bench.worktree import run_python, worktree
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -52,11 +51,7 @@ print(json.dumps(out))
 
 
 def _probe(tree, law, runs, threads):
-    env = dict(os.environ, PYTHONPATH=str(tree / "src"))
-    if threads:
-        env["NUMBA_NUM_THREADS"] = str(threads)
-    out = subprocess.run([sys.executable, "-c", PROBE, law, str(runs)], env=env, cwd=tree,
-                         capture_output=True, text=True, check=True)
+    out = run_python(tree, ["-c", PROBE, law, str(runs)], threads)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -67,20 +62,14 @@ def main():
     ap.add_argument("--runs", type=int, default=1000)
     ap.add_argument("--threads", type=int, default=0, help="Numba threads (default: all)")
     a = ap.parse_args()
-    with tempfile.TemporaryDirectory() as tmp:
-        other = Path(tmp) / "other"
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "-q", "--detach", str(other),
-                        a.rev], check=True)
-        try:
-            res = {"this": [], "other": [], "outside_law": []}
-            for k in range(a.repeats):
-                order = [("this", ROOT), ("other", other)][:: 1 if k % 2 == 0 else -1]
-                for name, tree in order:
-                    res[name].append(_probe(tree, "builtin", a.runs, a.threads))
-                res["outside_law"].append(_probe(ROOT, str(ROOT / "benchmarks" / "outside_law.py")
-                                                 + ":LAW", 1, a.threads))
-        finally:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(other)])
+    with worktree(a.rev) as (other, _):
+        res = {"this": [], "other": [], "outside_law": []}
+        for k in range(a.repeats):
+            order = [("this", ROOT), ("other", other)][:: 1 if k % 2 == 0 else -1]
+            for name, tree in order:
+                res[name].append(_probe(tree, "builtin", a.runs, a.threads))
+            res["outside_law"].append(_probe(ROOT, str(ROOT / "benchmarks" / "outside_law.py")
+                                             + ":LAW", 1, a.threads))
     med = {name: {key: statistics.median(r[key] for r in rows) for key in rows[0]}
            for name, rows in res.items()}
     report = {"rev": a.rev, "repeats": a.repeats, "runs": a.runs, "threads": a.threads or "all",

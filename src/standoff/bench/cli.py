@@ -1,22 +1,29 @@
-"""``standoff bench [--json] [--quick | --lattice]``: our simulator vs scipy solve_ivp, NumPy RK4
-and, on the lattice workload, a scalar C reference."""
+"""``standoff bench [--json] [--quick | --lattice [--against REV]]``: our simulator vs scipy
+solve_ivp, NumPy RK4 and, on the lattice workload, a scalar C reference and another commit."""
 
 import json
+
+from ..errors import InputError
 
 
 def cmd_bench(args):
     from .core import _fmt, run_all
 
     log = (lambda *a: None) if args.json else print
+    if args.against and not args.lattice:
+        raise InputError(f"--against {args.against}: only with --lattice (the workload measured "
+                         "side by side with that commit)")
     if args.lattice:
         from .lattice import bench_lattice
 
-        out = bench_lattice()
+        out = bench_lattice(against=args.against)
         log(_fmt(out))
         for key in ("c_reference", "whole_process"):
             log(f"  {key}: {out[key]}")
         for row in out["kernel"]:
             log(f"  kernel: {row}")
+        if "previous" in out:
+            log(f"  previous ({out['previous']['commit'][:12]}): {out['previous']}")
     else:
         out = run_all(quick=args.quick, log=log)
     if args.json:
@@ -33,5 +40,8 @@ def add_parser(subparsers):
                    help="skip the 100 000-run workload and the default campaign")
     s.add_argument("--lattice", action="store_true",
                    help="only the lattice workload (1 000 runs x 300 s) against the C reference")
+    s.add_argument("--against", metavar="REV",
+                   help="with --lattice: also measure commit REV of this git checkout (a "
+                        "worktree; its kernels compiled on first use), side by side")
     s.set_defaults(func=cmd_bench)
     return s

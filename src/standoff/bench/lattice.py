@@ -11,35 +11,31 @@ psi = -pi + 2 pi ((53 i) mod 997) / 997, measured in one run of the bench as:
   subprocess, start-up, compilation cache load and runs.csv included;
 * ``numpy_rk4``: the NumPy peer of ``bench.core`` on a subset, extrapolated per step.
 
+* ``previous`` (with ``against``, a commit of this checkout): the kernel rows and the whole
+  process of that commit, from a git worktree (``bench.worktree``), in the same run.
+
 Agreement: the mean over runs of the tail distance error (final_distance_error_m, the last 20 %)
 of each against the C reference.
 """
 
+import contextlib
 import csv
-import math
+import json
 import os
 import shutil
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-import numba as nb
 import numpy as np
 
-from ..scenarios.registry import load_scenario
-from ..simulation import tracking as tk
+from ..errors import InputError
+
+from . import lattice_kernel, worktree
+from .lattice_kernel import lattice_poses, lattice_scenario, measure_kernel, thread_counts
 
 REFERENCE_C = Path(__file__).resolve().parents[3] / "benchmarks" / "ch3_reference.c"
-
-
-def lattice_poses(n_runs=1000):
-    """(n, 1, 3) starts (x_r [m], y_r [m], psi [rad]) of the lattice."""
-    i = np.arange(n_runs)
-    return np.stack([-2000.0 + 4000.0 * ((37 * i) % 1000) / 1000.0,
-                     -2000.0 + 4000.0 * ((91 * i) % 1000) / 1000.0,
-                     -math.pi + 2.0 * math.pi * ((53 * i) % 997) / 997.0], axis=-1)[:, None, :]
 
 
 def _c_reference(sc, n_runs, workdir):
@@ -58,29 +54,19 @@ def _c_reference(sc, n_runs, workdir):
             "mean_tail_error_m": float(err)}
 
 
-def _kernel(sc, poses, threads):
-    nb.set_num_threads(threads)
-    try:
-        tk.simulate_tracking(sc, poses=poses[:8], record=False)          # warm-up
-        t0 = time.perf_counter()
-        res = tk.simulate_tracking(sc, poses=poses, record=False)
-        secs = time.perf_counter() - t0
-    finally:
-        nb.set_num_threads(nb.config.NUMBA_NUM_THREADS)
-    return {"threads": threads, "steps_per_s": poses.shape[0] * sc.n_steps / secs, "seconds": secs,
-            "mean_tail_error_m": float(res.metrics["final_distance_error_m"].mean())}
-
-
-def _whole_process(poses, n_steps, workdir):
+def _whole_process(poses, n_steps, workdir, tree=None):
+    """``standoff mc`` of the lattice as a subprocess, of this package or of ``tree``'s sources."""
     path = workdir / "lattice.csv"
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["x", "y", "psi"])
-        w.writerows(poses[:, 0, :].tolist())
-    out = workdir / "mc"
+    if not path.exists():
+        with open(path, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["x", "y", "psi"])
+            w.writerows(poses[:, 0, :].tolist())
+    out = workdir / ("mc" if tree is None else "mc_previous")
+    args = ["-m", "standoff.cli", "mc", "ch3.s1", "--initial", str(path), "--set", "duration=300",
+            "--out", str(out)]
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "standoff.cli", "mc", "ch3.s1", "--initial", str(path),
-                    "--set", "duration=300", "--out", str(out)], check=True, capture_output=True)
+    worktree.run_python(tree, args)
     secs = time.perf_counter() - t0
     with open(out / "runs.csv") as f:
         errs = [float(r["uavs[0].final_distance_error_m"]) for r in csv.DictReader(f)]
@@ -88,17 +74,33 @@ def _whole_process(poses, n_steps, workdir):
             "mean_tail_error_m": float(np.mean(errs))}
 
 
-def bench_lattice(n_runs=1000, numpy_runs=20):
-    """The lattice workload, every peer; a dict of rows and ratios."""
+def _previous(rev, tree, commit, poses, n_steps, workdir):
+    """The kernel rows and the whole process of commit ``rev`` checked out at ``tree``."""
+    try:
+        out = worktree.run_python(tree, ["-P", lattice_kernel.__file__, str(poses.shape[0])])
+        kernel = json.loads(out.stdout.strip().splitlines()[-1])
+        whole = _whole_process(poses, n_steps, workdir, tree)
+    except subprocess.CalledProcessError as err:
+        last = (err.stderr or "").strip().splitlines()[-1:] or ["no output"]
+        raise InputError(f"--against {rev}: the lattice workload does not run on {commit[:12]}: "
+                         f"{last[0]}") from None
+    return {"rev": rev, "commit": commit, "kernel": kernel, "whole_process": whole}
+
+
+def bench_lattice(n_runs=1000, numpy_runs=20, against=None):
+    """The lattice workload, every peer; a dict of rows and ratios. ``against``: a commit of this
+    checkout measured side by side (its kernel and whole process, from a git worktree)."""
     from .core import ch3_problem, run_numpy_rk4
 
-    sc = load_scenario("ch3.s1", ["duration=300"])
+    sc = lattice_scenario()
     poses = lattice_poses(n_runs)
-    with tempfile.TemporaryDirectory() as tmp:
+    other = worktree.worktree(against) if against else contextlib.nullcontext()
+    with tempfile.TemporaryDirectory() as tmp, other as checked_out:
         workdir = Path(tmp)
         c_ref = _c_reference(sc, n_runs, workdir)
-        kernel = [_kernel(sc, poses, t) for t in (1, min(2, nb.config.NUMBA_NUM_THREADS))]
+        kernel = [measure_kernel(sc, poses, t) for t in thread_counts()]
         whole = _whole_process(poses, sc.n_steps, workdir)
+        previous = _previous(against, *checked_out, poses, sc.n_steps, workdir) if against else None
     _, p = ch3_problem()
     t0 = time.perf_counter()
     run_numpy_rk4(p, poses[:numpy_runs])
@@ -111,4 +113,10 @@ def bench_lattice(n_runs=1000, numpy_runs=20):
         out["kernel_over_c"] = kernel[-1]["steps_per_s"] / c_ref["steps_per_s"]
         out["tail_error_relative_difference"] = abs(whole["mean_tail_error_m"]
                                                     / c_ref["mean_tail_error_m"] - 1.0)
+    if previous is not None:
+        out["previous"] = previous
+        out["kernel_over_previous"] = [k["steps_per_s"] / q["steps_per_s"]
+                                       for k, q in zip(kernel, previous["kernel"])]
+        out["whole_process_over_previous"] = (whole["steps_per_s"]
+                                              / previous["whole_process"]["steps_per_s"])
     return out

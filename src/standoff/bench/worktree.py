@@ -1,0 +1,61 @@
+"""Another commit of this checkout, side by side: a detached ``git worktree`` in a temporary
+folder, and Python processes run on its sources (``standoff bench --lattice --against REV``,
+benchmarks/ab.py).
+
+Each tree keeps its own compiled kernels: the kernel cache folder is keyed by a hash of the
+package sources (``standoff/__init__.py``), so a commit is compiled once and then loaded."""
+
+import contextlib
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from ..errors import InputError
+
+
+def checkout_root():
+    """The root of the git checkout this package runs from; InputError when it is not one."""
+    here = Path(__file__).resolve().parent
+    out = subprocess.run(["git", "-C", str(here), "rev-parse", "--show-toplevel"],
+                         capture_output=True, text=True)
+    root = Path(out.stdout.strip()) if out.returncode == 0 else None
+    if root is None or not (root / "src" / "standoff").is_dir():
+        raise InputError(f"--against: standoff runs from {here}, not from a git checkout of the "
+                         "project: side by side with a commit needs the checkout")
+    return root
+
+
+@contextlib.contextmanager
+def worktree(rev):
+    """Yield (path, commit) of a detached worktree of ``rev``, removed on exit; InputError when
+    ``rev`` names no commit."""
+    root = checkout_root()
+    out = subprocess.run(["git", "-C", str(root), "rev-parse", "--verify", "--quiet",
+                          f"{rev}^{{commit}}"], capture_output=True, text=True)
+    if out.returncode != 0:
+        raise InputError(f"--against {rev}: not a commit of {root} (git rev-parse)")
+    commit = out.stdout.strip()
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "tree"
+        subprocess.run(["git", "-C", str(root), "worktree", "add", "-q", "--detach", str(path),
+                        commit], check=True, capture_output=True)
+        try:
+            yield path, commit
+        finally:
+            subprocess.run(["git", "-C", str(root), "worktree", "remove", "--force", str(path)],
+                           capture_output=True)
+
+
+def run_python(tree, args, threads=None):
+    """``python ARGS`` on ``tree``'s sources (PYTHONPATH=tree/src, in ``tree``), or on this
+    package's with ``tree`` None; ``threads`` Numba threads. Output captured; raises
+    CalledProcessError on failure."""
+    env = dict(os.environ)
+    if tree is not None:
+        env["PYTHONPATH"] = str(Path(tree) / "src")
+    if threads:
+        env["NUMBA_NUM_THREADS"] = str(threads)
+    return subprocess.run([sys.executable, *args], env=env, cwd=tree, capture_output=True,
+                          text=True, check=True)

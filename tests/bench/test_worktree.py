@@ -1,0 +1,72 @@
+"""Another commit side by side (``standoff bench --lattice --against REV``, benchmarks/ab.py): the
+worktree holds that commit's sources, the processes run on them, nothing is left behind, and a bad
+request is one line."""
+
+import ast
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from standoff.bench import lattice, worktree
+from standoff.cli import main
+from standoff.errors import InputError
+
+
+def _root_or_skip():
+    try:
+        return worktree.checkout_root()
+    except InputError as err:
+        pytest.skip(f"not a git checkout: {err}")
+
+
+def test_a_commit_runs_on_its_own_sources_and_leaves_nothing():
+    root = _root_or_skip()
+    head = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True,
+                          text=True, check=True).stdout.strip()
+    with worktree.worktree("HEAD") as (tree, commit):
+        out = worktree.run_python(tree, ["-c", "import standoff; print(standoff.__file__)"])
+        imported = Path(out.stdout.strip()).resolve()
+        assert commit == head
+        assert imported.is_relative_to(tree.resolve()) and not imported.is_relative_to(root / "src")
+    assert not tree.exists()
+    listed = subprocess.run(["git", "-C", str(root), "worktree", "list", "--porcelain"],
+                            capture_output=True, text=True, check=True).stdout
+    assert str(tree) not in listed
+
+
+def test_a_name_that_is_no_commit_is_an_input_error():
+    _root_or_skip()
+    with pytest.raises(InputError, match="--against no-such-rev-0f: not a commit"):
+        with worktree.worktree("no-such-rev-0f"):
+            pass
+
+
+def test_outside_a_checkout_it_says_so(tmp_path, monkeypatch):
+    monkeypatch.setattr(worktree, "__file__", str(tmp_path / "worktree.py"))
+    with pytest.raises(InputError, match="not from a git checkout"):
+        worktree.checkout_root()
+
+
+def test_a_commit_that_cannot_run_the_workload_is_one_line(tmp_path, monkeypatch):
+    def fails(tree, args, threads=None):
+        raise subprocess.CalledProcessError(1, args, "", "Traceback ...\nImportError: no mc\n")
+    monkeypatch.setattr(worktree, "run_python", fails)
+    with pytest.raises(InputError) as err:
+        lattice._previous("v0", tmp_path, "0123456789abcdef", lattice.lattice_poses(2), 10, tmp_path)
+    assert str(err.value) == ("--against v0: the lattice workload does not run on 0123456789ab: "
+                              "ImportError: no mc")
+
+
+def test_against_without_the_lattice_is_exit_2(capsys):
+    assert main(["bench", "--against", "HEAD"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["standoff: error: --against HEAD: only with --lattice (the workload measured "
+                   "side by side with that commit)"]
+
+
+def test_the_kernel_script_imports_the_standoff_on_the_path():
+    # run as a script on another commit's sources, its imports must be absolute (a relative
+    # import would fail, or reach this package)
+    tree = ast.parse(Path(lattice.lattice_kernel.__file__).read_text())
+    assert all(node.level == 0 for node in ast.walk(tree) if isinstance(node, ast.ImportFrom))
