@@ -24,11 +24,17 @@ def test_a_commit_runs_on_its_own_sources_and_leaves_nothing():
     root = _root_or_skip()
     head = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True,
                           text=True, check=True).stdout.strip()
+    stamp = int(subprocess.run(["git", "-C", str(root), "log", "-1", "--format=%ct", "HEAD"],
+                               capture_output=True, text=True, check=True).stdout)
     with worktree.worktree("HEAD") as (tree, commit):
         out = worktree.run_python(tree, ["-c", "import standoff; print(standoff.__file__)"])
         imported = Path(out.stdout.strip()).resolve()
         assert commit == head
         assert imported.is_relative_to(tree.resolve()) and not imported.is_relative_to(root / "src")
+        # the same folder and the commit's time on every file: Numba's cache finds its kernels
+        assert imported.stat().st_mtime == stamp
+    with worktree.worktree("HEAD") as (again, _):
+        assert again == tree
     assert not tree.exists()
     listed = subprocess.run(["git", "-C", str(root), "worktree", "list", "--porcelain"],
                             capture_output=True, text=True, check=True).stdout
@@ -53,16 +59,28 @@ def test_a_commit_that_cannot_run_the_workload_is_one_line(tmp_path, monkeypatch
         raise subprocess.CalledProcessError(1, args, "", "Traceback ...\nImportError: no mc\n")
     monkeypatch.setattr(worktree, "run_python", fails)
     with pytest.raises(InputError) as err:
-        lattice._previous("v0", tmp_path, "0123456789abcdef", lattice.lattice_poses(2), 10, tmp_path)
+        lattice._previous("v0", tmp_path, "0123456789abcdef", None, lattice.lattice_poses(2),
+                          tmp_path, "mc")
     assert str(err.value) == ("--against v0: the lattice workload does not run on 0123456789ab: "
                               "ImportError: no mc")
+
+
+def test_each_row_is_the_fastest_of_its_rounds():
+    def row(rate):
+        return {"steps_per_s": rate, "seconds": 1.0 / rate}
+    rounds = [{"kernel": [row(3.0), row(5.0)], "whole_process": row(2.0)},
+              {"kernel": [row(4.0), row(1.0)], "whole_process": row(1.0)}]
+    assert lattice._fastest(rounds) == {"kernel": [row(4.0), row(5.0)], "whole_process": row(2.0)}
+    assert lattice._fastest([row(1.0), row(7.0)]) == row(7.0)
 
 
 def test_against_without_the_lattice_is_exit_2(capsys):
     assert main(["bench", "--against", "HEAD"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["standoff: error: --against HEAD: only with --lattice (the workload measured "
-                   "side by side with that commit)"]
+                   "side by side)"]
+    assert main(["bench", "--lattice", "--rounds", "0"]) == 2
+    assert capsys.readouterr().err.strip() == "standoff: error: --rounds 0: must be >= 1"
 
 
 def test_the_kernel_script_imports_the_standoff_on_the_path():

@@ -1,5 +1,6 @@
-"""``standoff bench [--json] [--quick | --lattice [--against REV]]``: our simulator vs scipy
-solve_ivp, NumPy RK4 and, on the lattice workload, a scalar C reference and another commit."""
+"""``standoff bench [--json] [--quick | --lattice [--against REV] [--rounds N]]``: our simulator
+vs scipy solve_ivp, NumPy RK4 and, on the lattice workload, a scalar C reference and another
+commit."""
 
 import json
 
@@ -10,13 +11,15 @@ def cmd_bench(args):
     from .core import _fmt, run_all
 
     log = (lambda *a: None) if args.json else print
-    if args.against and not args.lattice:
-        raise InputError(f"--against {args.against}: only with --lattice (the workload measured "
-                         "side by side with that commit)")
+    if args.rounds is not None and args.rounds < 1:
+        raise InputError(f"--rounds {args.rounds}: must be >= 1")
+    if (args.against or args.rounds) and not args.lattice:
+        option = f"--against {args.against}" if args.against else f"--rounds {args.rounds}"
+        raise InputError(f"{option}: only with --lattice (the workload measured side by side)")
     if args.lattice:
         from .lattice import bench_lattice
 
-        out = bench_lattice(against=args.against)
+        out = bench_lattice(against=args.against, rounds=args.rounds)
         log(_fmt(out))
         for key in ("c_reference", "whole_process"):
             log(f"  {key}: {out[key]}")
@@ -43,5 +46,8 @@ def add_parser(subparsers):
     s.add_argument("--against", metavar="REV",
                    help="with --lattice: also measure commit REV of this git checkout (a "
                         "worktree; its kernels compiled on first use), side by side")
+    s.add_argument("--rounds", type=int, metavar="N",
+                   help="with --lattice: N rounds of every peer in alternating order, each row "
+                        "the fastest (default 3 with --against, else 1)")
     s.set_defaults(func=cmd_bench)
     return s

@@ -9,10 +9,12 @@ psi = -pi + 2 pi ((53 i) mod 997) / 997, measured in one run of the bench as:
 * ``kernel``: ``simulate_tracking`` in this process after a warm-up, with 1 and 2 Numba threads;
 * ``whole_process``: ``standoff mc ch3.s1 --initial lattice.csv --set duration=300`` as a
   subprocess, start-up, compilation cache load and runs.csv included;
-* ``numpy_rk4``: the NumPy peer of ``bench.core`` on a subset, extrapolated per step.
-
+* ``numpy_rk4``: the NumPy peer of ``bench.core`` on a subset, extrapolated per step;
 * ``previous`` (with ``against``, a commit of this checkout): the kernel rows and the whole
   process of that commit, from a git worktree (``bench.worktree``), in the same run.
+
+With ``rounds`` > 1 (3 with ``against``) the C reference, this package and the commit run in
+turn, in alternating order, and each row is the fastest of its rounds.
 
 Agreement: the mean over runs of the tail distance error (final_distance_error_m, the last 20 %)
 of each against the C reference.
@@ -38,13 +40,18 @@ from .lattice_kernel import lattice_poses, lattice_scenario, measure_kernel, thr
 REFERENCE_C = Path(__file__).resolve().parents[3] / "benchmarks" / "ch3_reference.c"
 
 
-def _c_reference(sc, n_runs, workdir):
-    """steps/s and mean tail error of the C reference, or None without a C compiler."""
+def _build_c_reference(workdir):
+    """The C reference's executable, or None without a C compiler."""
     cc = shutil.which(os.environ.get("CC", "cc"))
     if cc is None or not REFERENCE_C.exists():
         return None
     exe = workdir / "ch3_reference"
     subprocess.run([cc, "-O3", "-march=native", "-o", str(exe), str(REFERENCE_C), "-lm"], check=True)
+    return exe
+
+
+def _c_reference(exe, sc, n_runs):
+    """steps/s, seconds and mean tail error [m] of the C reference on ``n_runs`` lattice runs."""
     tx, ty = sc.world.moving_target_velocity
     args = [sc.uav.airspeed, sc.uav.max_heading_rate, sc.guidance.standoff_radius,
             sc.control.law_params.gain, tx, ty, sc.dt, sc.n_steps, n_runs]
@@ -54,15 +61,16 @@ def _c_reference(sc, n_runs, workdir):
             "mean_tail_error_m": float(err)}
 
 
-def _whole_process(poses, n_steps, workdir, tree=None):
-    """``standoff mc`` of the lattice as a subprocess, of this package or of ``tree``'s sources."""
+def _whole_process(poses, n_steps, workdir, name, tree=None):
+    """``standoff mc`` of the lattice as a subprocess into ``workdir / name``, of this package or
+    of ``tree``'s sources."""
     path = workdir / "lattice.csv"
     if not path.exists():
         with open(path, "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["x", "y", "psi"])
             w.writerows(poses[:, 0, :].tolist())
-    out = workdir / ("mc" if tree is None else "mc_previous")
+    out = workdir / name
     args = ["-m", "standoff.cli", "mc", "ch3.s1", "--initial", str(path), "--set", "duration=300",
             "--out", str(out)]
     t0 = time.perf_counter()
@@ -74,38 +82,68 @@ def _whole_process(poses, n_steps, workdir, tree=None):
             "mean_tail_error_m": float(np.mean(errs))}
 
 
-def _previous(rev, tree, commit, poses, n_steps, workdir):
+def _ours(sc, poses, workdir, name):
+    """This package's kernel rows (in this process) and whole process."""
+    return {"kernel": [measure_kernel(sc, poses, t) for t in thread_counts()],
+            "whole_process": _whole_process(poses, sc.n_steps, workdir, name)}
+
+
+def _previous(rev, tree, commit, sc, poses, workdir, name):
     """The kernel rows and the whole process of commit ``rev`` checked out at ``tree``."""
     try:
         out = worktree.run_python(tree, ["-P", lattice_kernel.__file__, str(poses.shape[0])])
         kernel = json.loads(out.stdout.strip().splitlines()[-1])
-        whole = _whole_process(poses, n_steps, workdir, tree)
+        whole = _whole_process(poses, sc.n_steps, workdir, name, tree)
     except subprocess.CalledProcessError as err:
         last = (err.stderr or "").strip().splitlines()[-1:] or ["no output"]
         raise InputError(f"--against {rev}: the lattice workload does not run on {commit[:12]}: "
                          f"{last[0]}") from None
-    return {"rev": rev, "commit": commit, "kernel": kernel, "whole_process": whole}
+    return {"kernel": kernel, "whole_process": whole}
 
 
-def bench_lattice(n_runs=1000, numpy_runs=20, against=None):
+def _fastest(samples):
+    """Over the rounds, per row the sample of most steps/s: the least disturbed on a shared
+    machine. A sample is a row (a dict with ``steps_per_s``), a list of rows or a dict of them."""
+    first = samples[0]
+    if isinstance(first, list):
+        return [_fastest(list(rows)) for rows in zip(*samples)]
+    if "steps_per_s" in first:
+        return max(samples, key=lambda row: row["steps_per_s"])
+    return {key: _fastest([s[key] for s in samples]) for key in first}
+
+
+def bench_lattice(n_runs=1000, numpy_runs=20, against=None, rounds=None):
     """The lattice workload, every peer; a dict of rows and ratios. ``against``: a commit of this
-    checkout measured side by side (its kernel and whole process, from a git worktree)."""
+    checkout measured side by side (its kernel and whole process, from a git worktree), in
+    ``rounds`` rounds (default 3 with ``against``, else 1) in alternating order, the C reference
+    in each: each row is the fastest of its rounds."""
     from .core import ch3_problem, run_numpy_rk4
 
     sc = lattice_scenario()
     poses = lattice_poses(n_runs)
+    rounds = rounds or (3 if against else 1)
     other = worktree.worktree(against) if against else contextlib.nullcontext()
     with tempfile.TemporaryDirectory() as tmp, other as checked_out:
         workdir = Path(tmp)
-        c_ref = _c_reference(sc, n_runs, workdir)
-        kernel = [measure_kernel(sc, poses, t) for t in thread_counts()]
-        whole = _whole_process(poses, sc.n_steps, workdir)
-        previous = _previous(against, *checked_out, poses, sc.n_steps, workdir) if against else None
+        exe = _build_c_reference(workdir)
+        sides = [("ours", lambda name: _ours(sc, poses, workdir, name))]
+        if exe is not None:
+            sides.append(("c_reference", lambda name: _c_reference(exe, sc, n_runs)))
+        if against:
+            sides.append(("previous", lambda name: _previous(against, *checked_out, sc, poses,
+                                                             workdir, name)))
+        samples = {side: [] for side, _ in sides}
+        for r in range(rounds):
+            for side, run in sides[::1 if r % 2 == 0 else -1]:
+                samples[side].append(run(f"mc_{side}_{r}"))
+        best = {side: _fastest(runs) for side, runs in samples.items()}
+    kernel, whole = best["ours"]["kernel"], best["ours"]["whole_process"]
+    c_ref = best.get("c_reference")
     _, p = ch3_problem()
     t0 = time.perf_counter()
     run_numpy_rk4(p, poses[:numpy_runs])
     numpy_rate = numpy_runs * p["n_steps"] / (time.perf_counter() - t0)
-    out = {"workload": f"lattice, {n_runs} ch3.s1 runs x {sc.n_steps} steps",
+    out = {"workload": f"lattice, {n_runs} ch3.s1 runs x {sc.n_steps} steps", "rounds": rounds,
            "c_reference": c_ref, "kernel": kernel, "whole_process": whole,
            "numpy_rk4_steps_per_s": numpy_rate, "load_average": os.getloadavg()}
     if c_ref is not None:
@@ -113,7 +151,8 @@ def bench_lattice(n_runs=1000, numpy_runs=20, against=None):
         out["kernel_over_c"] = kernel[-1]["steps_per_s"] / c_ref["steps_per_s"]
         out["tail_error_relative_difference"] = abs(whole["mean_tail_error_m"]
                                                     / c_ref["mean_tail_error_m"] - 1.0)
-    if previous is not None:
+    if against:
+        previous = dict(best["previous"], rev=against, commit=checked_out[1])
         out["previous"] = previous
         out["kernel_over_previous"] = [k["steps_per_s"] / q["steps_per_s"]
                                        for k, q in zip(kernel, previous["kernel"])]

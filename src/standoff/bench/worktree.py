@@ -7,6 +7,7 @@ package sources (``standoff/__init__.py``), so a commit is compiled once and the
 
 import contextlib
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -30,22 +31,37 @@ def checkout_root():
 @contextlib.contextmanager
 def worktree(rev):
     """Yield (path, commit) of a detached worktree of ``rev``, removed on exit; InputError when
-    ``rev`` names no commit."""
+    ``rev`` names no commit.
+
+    The path is fixed per commit and every file's modification time is the commit's: Numba's
+    cache is keyed by a source file's folder and its (mtime, size), so a later run finds the
+    kernels an earlier one compiled instead of compiling them again (~50 s a kernel)."""
     root = checkout_root()
     out = subprocess.run(["git", "-C", str(root), "rev-parse", "--verify", "--quiet",
                           f"{rev}^{{commit}}"], capture_output=True, text=True)
     if out.returncode != 0:
         raise InputError(f"--against {rev}: not a commit of {root} (git rev-parse)")
     commit = out.stdout.strip()
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "tree"
-        subprocess.run(["git", "-C", str(root), "worktree", "add", "-q", "--detach", str(path),
-                        commit], check=True, capture_output=True)
-        try:
-            yield path, commit
-        finally:
-            subprocess.run(["git", "-C", str(root), "worktree", "remove", "--force", str(path)],
-                           capture_output=True)
+    stamp = int(subprocess.run(["git", "-C", str(root), "log", "-1", "--format=%ct", commit],
+                               capture_output=True, text=True, check=True).stdout)
+    path = Path(tempfile.gettempdir()) / f"standoff-worktree-{commit[:12]}"
+    _remove(root, path)                     # left by an interrupted run
+    subprocess.run(["git", "-C", str(root), "worktree", "add", "-q", "--detach", str(path),
+                    commit], check=True, capture_output=True)
+    try:
+        for f in path.rglob("*"):
+            if f.is_file():
+                os.utime(f, (stamp, stamp))
+        yield path, commit
+    finally:
+        _remove(root, path)
+
+
+def _remove(root, path):
+    subprocess.run(["git", "-C", str(root), "worktree", "remove", "--force", str(path)],
+                   capture_output=True)
+    shutil.rmtree(path, ignore_errors=True)
+    subprocess.run(["git", "-C", str(root), "worktree", "prune"], capture_output=True)
 
 
 def run_python(tree, args, threads=None):
