@@ -103,11 +103,18 @@ def test_ctrl_c_elsewhere_is_a_keyboard_interrupt():
     assert not _retries
 
 
-def test_a_ctrl_c_still_deferred_when_the_command_ends_is_dropped(monkeypatch):
+@pytest.fixture
+def python_sigint():
+    """Python's own SIGINT handler for the test: a job started in the background (``&``, as a
+    CI harness may) inherits SIGINT ignored, and ``main`` then leaves the handler alone."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_a_ctrl_c_still_deferred_when_the_command_ends_is_dropped(monkeypatch, python_sigint):
     # GIVEN a command that is interrupted inside an import and ends before the retry
     import standoff.cli as cli
-
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
     def command(argv):
         _on_sigint(signal.SIGINT, _Frame("<frozen importlib._bootstrap>"))
