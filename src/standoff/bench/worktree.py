@@ -1,9 +1,11 @@
-"""Another commit of this checkout, side by side: a detached ``git worktree`` in a temporary
+"""Another commit of this checkout, side by side: a detached ``git worktree`` in the temporary
 folder, and Python processes run on its sources (``standoff bench --lattice --against REV``,
 benchmarks/ab.py).
 
-Each tree keeps its own compiled kernels: the kernel cache folder is keyed by a hash of the
-package sources (``standoff/__init__.py``), so a commit is compiled once and then loaded."""
+Each commit keeps its own compiled kernels: the kernel cache folder is keyed by a hash of the
+package sources (``standoff/__init__.py``), and the worktree's fixed path and file times let
+Numba find them again, so a commit is compiled once and then loaded. One side-by-side run per
+commit at a time: a second one would remove the first one's worktree."""
 
 import contextlib
 import os
