@@ -27,6 +27,8 @@ def cmd_bench(args):
             log(f"  kernel: {row}")
         if "previous" in out:
             log(f"  previous ({out['previous']['commit'][:12]}): {out['previous']}")
+            log("  kernel / previous kernel, per thread count: "
+                + ", ".join(f"{r:.3f}" for r in out["kernel_over_previous"]))
     else:
         out = run_all(quick=args.quick, log=log)
     if args.json:

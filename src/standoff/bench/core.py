@@ -254,4 +254,4 @@ def machine():
 
 def _fmt(row):
     return "  ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items()
-                     if not isinstance(v, dict))
+                     if not isinstance(v, (dict, list)))
