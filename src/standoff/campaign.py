@@ -40,6 +40,7 @@ each worker sets the Numba thread count to its own thread count, so the cores ar
 oversubscribed.
 """
 
+import contextvars
 import math
 import socket
 import time
@@ -322,6 +323,34 @@ def _client(dask):
                          f"(its handshake is not Dask's protocol: {type(err).__name__})") from None
 
 
+_BATCH_PROGRESS = contextvars.ContextVar("batch_progress", default=None)
+
+
+def cases_done(n):
+    """Report that ``n`` more cases of the running batch are simulated (a campaign's simulator
+    calls it after each kernel call): ``run_campaign``'s bar then moves within a batch, which
+    takes ~35 s for thm3.1's 8192 cases, not once per batch. A no-op elsewhere."""
+    tick = _BATCH_PROGRESS.get()
+    if tick is not None:
+        tick(n)
+
+
+class _BatchBar:
+    """The progress bar's share of one batch of ``size`` cases: moved by ``cases_done`` (at
+    most ``size`` in all) and completed by ``finish``."""
+
+    def __init__(self, bar, size):
+        self.bar, self.size, self.shown = bar, size, 0
+
+    def __call__(self, n):
+        step = max(0, min(int(n), self.size - self.shown))
+        self.shown += step
+        self.bar.update(step)
+
+    def finish(self):
+        self(self.size - self.shown)
+
+
 def run_campaign(campaign, runs=None, seed=0, batch_size=None, dask=None,
                  progress=True, mutation=(), client=None):
     """Run ``runs`` cases of ``campaign`` (default its ``default_runs``, capped at ``max_runs``)
@@ -334,7 +363,8 @@ def run_campaign(campaign, runs=None, seed=0, batch_size=None, dask=None,
     batch_size : cases per kernel call; default the campaign's, else DEFAULT_BATCH_SIZE in this
         process, and on Dask ceil(runs / (4 x workers)) (at most that) so every worker gets
         batches.
-    progress : a tqdm bar over runs (runs/s, ETA) on stderr.
+    progress : a tqdm bar over runs (runs/s, ETA) on stderr; in this process it moves after
+        each kernel call of a batch (``cases_done``), on Dask after each batch.
     mutation : override strings simulated instead of the claim's law (``campaign.mutation``
         is the one its test uses); () for the claim itself.
     Raises ValueError for an unavailable campaign or a bad N.
@@ -368,9 +398,14 @@ def run_campaign(campaign, runs=None, seed=0, batch_size=None, dask=None,
     try:
         if client is None:
             for k, (a, b) in enumerate(bounds):
-                results[k] = run_batch(campaign, seed, np.arange(a, b), 1.0, mutation)
-                if bar is not None:
-                    bar.update(b - a)
+                share = None if bar is None else _BatchBar(bar, b - a)
+                token = _BATCH_PROGRESS.set(share)
+                try:
+                    results[k] = run_batch(campaign, seed, np.arange(a, b), 1.0, mutation)
+                finally:
+                    _BATCH_PROGRESS.reset(token)
+                if share is not None:
+                    share.finish()
         else:
             from distributed import as_completed
 

@@ -160,6 +160,41 @@ def test_three_outcomes_with_reruns_and_stall():
     assert (r.held, r.violated, r.inconclusive) == (2, 1, 1)
 
 
+def test_the_bar_moves_within_a_batch(monkeypatch):
+    # GIVEN a campaign whose simulation reports its cases in three kernel calls, the last one
+    # over-reporting, in batches of 5 (8 cases: 5 + 3)
+    import tqdm
+
+    updates = []
+
+    class Bar:
+        def __init__(self, **kwargs):
+            self.total = kwargs["total"]
+
+        def update(self, n):
+            updates.append(n)
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr(tqdm, "tqdm", Bar)
+    toy = _toy_campaign()
+
+    def evaluate(cases):
+        for n in (2, 1, 10):
+            cp.cases_done(n)
+        return toy.evaluate(cases)
+
+    c = dataclasses.replace(toy, evaluate=evaluate, extendable=False)
+    cp.run_campaign(c, runs=8, batch_size=5, progress=True)
+    # THEN the bar moves after each call, never past a batch's size, and ends at the total;
+    # outside a campaign the report is a no-op
+    assert updates == [2, 1, 2, 0, 2, 1, 0, 0]
+    assert sum(updates) == 8
+    cp.cases_done(3)
+    assert len(updates) == 8
+
+
 def test_wilson_interval():
     # 5/10: centre 0.5, half-width 1.96 sqrt(0.025 + 0.0096) / 1.384 = 0.2634
     assert cp.wilson_interval(5, 10) == pytest.approx((0.2366, 0.7634), abs=1e-4)

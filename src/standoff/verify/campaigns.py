@@ -34,7 +34,8 @@ from ..analysis.tracking import (COURSE_ERROR_FLOOR, course_error_decay_rate,
                                  course_error_decay_ratio, course_error_envelope,
                                  course_error_ratio_at_bound_fraction, distance_upper_bound,
                                  feasibility_margin)
-from ..campaign import (VIOLATION_CLAIM, VIOLATION_NONE, VIOLATION_NONFINITE, Campaign, fmt)
+from ..campaign import (VIOLATION_CLAIM, VIOLATION_NONE, VIOLATION_NONFINITE, Campaign,
+                        cases_done, fmt)
 from ..guidance.adversarial import classify_state_u, min_turn_radius, safe_radius
 from ..guidance.standoff import desired_course_u
 from ..models.kinematics import relative_course_u
@@ -173,6 +174,7 @@ def simulate_cases(scenario, base_sets, cases, horizons, n_uavs=1, signals=(),
                                    configs=[configs[i] for i in idx])
         for k, v in tracking_outputs(res).items():
             outputs.setdefault(k, np.empty((b,) + v.shape[1:]))[idx] = v
+        cases_done(idx.size)
         if signals:
             if recorded is None:
                 n_rec = int(round(horizons.max() / cfg.dt)) // cfg.record_every + 1
