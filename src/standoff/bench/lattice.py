@@ -33,7 +33,6 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-
 from . import lattice_kernel, worktree
 from .lattice_kernel import lattice_poses, lattice_scenario, measure_kernel, thread_counts
 
