@@ -8,6 +8,7 @@ when a proven claim did not hold in every case (see ``verify.cli``).
 """
 
 import argparse
+import gc
 import os
 import signal
 import sys
@@ -321,7 +322,7 @@ def main(argv=None):
 def _main(argv):
     try:
         try:
-            args = build_parser().parse_args(argv)
+            args = _parser().parse_args(argv)
         except SystemExit as stop:          # --help, or a bad option (argparse: exit 2)
             return stop.code
         warnings.showwarning = _warning_line
@@ -337,5 +338,28 @@ def _main(argv):
         return EXIT_INTERRUPTED
 
 
+def _parser():
+    """``build_parser`` with the cyclic garbage collector paused. Importing the commands' modules
+    (Numba's registries, the scenario models) creates ~140k long-lived objects, and the
+    collector's full passes over them took 0.13 s of a 0.88 s start-up (2026-12-21)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return build_parser()
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def run():
+    """The ``standoff`` program (console script, ``python -m standoff.cli``): ``main``, then exit
+    with its code. What is left is frozen first (``gc.freeze``): the interpreter's collections
+    at exit would traverse every module's objects, ~0.3 s a process (2026-12-21). Frozen cycles
+    are then left to the ending process, not freed."""
+    code = main()
+    gc.freeze()
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

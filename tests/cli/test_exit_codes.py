@@ -3,6 +3,7 @@ internal error with its traceback, 2 bad input in one line, 3 a run failed, 130 
 Only validated user input (``InputError``) is exit 2: a bug raising ValueError stays a bug.
 """
 
+import gc
 import os
 import signal
 import subprocess
@@ -14,7 +15,7 @@ from _signals import default_sigint
 
 import standoff.scenarios.runner as runner
 from standoff import errors
-from standoff.cli import _on_sigint, _retries, build_parser, main
+from standoff.cli import _on_sigint, _parser, _retries, build_parser, main
 
 ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
 
@@ -43,6 +44,24 @@ def test_exit_3_when_a_run_fails(tmp_path, capsys):
                  str(tmp_path / "o")])
     assert code == 3
     assert "[not measurable (run failed)]" in capsys.readouterr().out
+
+
+def test_the_program_exits_with_mains_code():
+    # ``python -m standoff.cli`` and the console script run ``run``: main, gc.freeze, sys.exit
+    proc = subprocess.run([sys.executable, "-m", "standoff.cli", "check", "ch3.s1", "--set",
+                           "uav.airspeed=-1"], capture_output=True, text=True, timeout=300, env=ENV)
+    assert proc.returncode == 2
+    assert len(proc.stderr.splitlines()) == 1 and "uav.airspeed" in proc.stderr
+
+
+@pytest.mark.parametrize("enabled", [True, False])
+def test_building_the_parser_leaves_the_collector_as_it_was(enabled):
+    (gc.enable if enabled else gc.disable)()
+    try:
+        _parser()
+        assert gc.isenabled() is enabled
+    finally:
+        gc.enable()
 
 
 def test_an_internal_value_error_is_not_bad_input(monkeypatch, tmp_path):
