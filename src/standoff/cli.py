@@ -296,8 +296,11 @@ def _on_sigint(signum, frame):
     raise KeyboardInterrupt
 
 
-def main(argv=None):
+def main(argv=None, freeze=False):
     """Entry point of the ``standoff`` command; returns the exit code (see the module docstring).
+
+    ``freeze`` (the program, ``run``): once imported, the modules' objects are frozen out of the
+    garbage collector's reach (``_parser``), which suits only a process that ends after ``main``.
 
     Only ``InputError`` (validated user input) becomes exit 2 with one line per problem; any
     other exception propagates with its traceback (exit 1). Ctrl-C is exit 130, never a
@@ -308,7 +311,7 @@ def main(argv=None):
     if own:
         signal.signal(signal.SIGINT, _on_sigint)
     try:
-        return _main(argv)
+        return _main(argv, freeze)
     finally:
         if own:                             # the command has ended: a Ctrl-C still deferred
             signal.signal(signal.SIGINT, signal.SIG_IGN)              # is dropped, not raised
@@ -319,10 +322,10 @@ def main(argv=None):
             signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
-def _main(argv):
+def _main(argv, freeze):
     try:
         try:
-            args = _parser().parse_args(argv)
+            args = _parser(freeze).parse_args(argv)
         except SystemExit as stop:          # --help, or a bad option (argparse: exit 2)
             return stop.code
         warnings.showwarning = _warning_line
@@ -338,14 +341,19 @@ def _main(argv):
         return EXIT_INTERRUPTED
 
 
-def _parser():
+def _parser(freeze):
     """``build_parser`` with the cyclic garbage collector paused. Importing the commands' modules
     (Numba's registries, the scenario models) creates ~140k long-lived objects, and the
-    collector's full passes over them took 0.13 s of a 0.88 s start-up (2026-12-21)."""
+    collector's full passes over them took 0.13 s of a 0.88 s start-up (2026-12-21). With
+    ``freeze`` they are then frozen (``gc.freeze``), and later passes skip them: the first pass
+    after start-up took another 0.06 s."""
     enabled = gc.isenabled()
     gc.disable()
     try:
-        return build_parser()
+        parser = build_parser()
+        if freeze:
+            gc.freeze()
+        return parser
     finally:
         if enabled:
             gc.enable()
@@ -353,10 +361,10 @@ def _parser():
 
 def run():
     """The ``standoff`` program (console script, ``python -m standoff.cli``): ``main``, then exit
-    with its code. What is left is frozen first (``gc.freeze``): the interpreter's collections
-    at exit would traverse every module's objects, ~0.3 s a process (2026-12-21). Frozen cycles
-    are then left to the ending process, not freed."""
-    code = main()
+    with its code. What is left is frozen too before the exit: the interpreter's collections at
+    exit would traverse it all, ~0.3 s a process (2026-12-21). Frozen cycles are left to the
+    ending process, not freed."""
+    code = main(freeze=True)
     gc.freeze()
     sys.exit(code)
 

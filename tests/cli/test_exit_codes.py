@@ -57,8 +57,10 @@ def test_the_program_exits_with_mains_code():
 @pytest.mark.parametrize("enabled", [True, False])
 def test_building_the_parser_leaves_the_collector_as_it_was(enabled):
     (gc.enable if enabled else gc.disable)()
+    frozen = gc.get_freeze_count()
     try:
-        _parser()
+        _parser(freeze=False)
+        assert gc.get_freeze_count() == frozen
         assert gc.isenabled() is enabled
     finally:
         gc.enable()
@@ -135,7 +137,7 @@ def test_a_ctrl_c_still_deferred_when_the_command_ends_is_dropped(monkeypatch, p
     # GIVEN a command that is interrupted inside an import and ends before the retry
     import standoff.cli as cli
 
-    def command(argv):
+    def command(argv, freeze):
         _on_sigint(signal.SIGINT, _Frame("<frozen importlib._bootstrap>"))
         return 0
 
