@@ -187,28 +187,9 @@ def _add_budget_options(s, decimate=True):
                        help="past the recording budget, lower record_rate_hz to fit instead")
 
 
-def _add_fly_parser(sub):
-    """``standoff fly`` (standoff.mavlink); without the optional extra it is a one-line refusal
-    that names the extra."""
-    try:
-        from .mavlink import cli as fly_cli
-    except ModuleNotFoundError as err:
-        if err.name not in ("pymavlink", "pymap3d"):
-            raise
-
-        def refuse(args):
-            raise InputError(f"standoff fly needs the optional extra 'mavlink' ({err.name} is not "
-                             "installed): pip install 'standoff[mavlink]'")
-
-        s = sub.add_parser("fly", help="fly a scenario on a MAVLink autopilot (extra 'mavlink')")
-        s.add_argument("args", nargs="*")
-        s.set_defaults(func=refuse)
-        return
-    fly_cli.add_parser(sub)
-
-
 def build_parser():
     from .bench import cli as bench_cli
+    from .mavlink import parser as fly_parser
     from .verify import cli as verify_cli
 
     p = _Parser(prog="standoff", description="Guidance and control of fixed-wing UAVs under "
@@ -270,7 +251,7 @@ def build_parser():
     s.set_defaults(func=cmd_reproduce)
     verify_cli.add_parser(sub)
     bench_cli.add_parser(sub)
-    _add_fly_parser(sub)
+    fly_parser.add_parser(sub)
     return p
 
 

@@ -54,6 +54,24 @@ def test_the_program_exits_with_mains_code():
     assert len(proc.stderr.splitlines()) == 1 and "uav.airspeed" in proc.stderr
 
 
+def test_fly_without_the_optional_extra_is_one_line_naming_it(tmp_path):
+    proc = _cli("fly", "ch3.s1", "--mavlink", "tcp:127.0.0.1:5760", "--out", str(tmp_path / "o"),
+                code="sys.modules['pymavlink'] = None")
+    assert proc.returncode == 2
+    assert proc.stderr.splitlines() == [
+        "standoff: error: standoff fly needs the optional extra 'mavlink' (pymavlink is not "
+        "installed): pip install 'standoff[mavlink]'"]
+    assert not (tmp_path / "o").exists()
+
+
+def test_the_parser_does_not_import_pymavlink():
+    # every command builds the whole parser; fly's link is imported when fly runs
+    proc = subprocess.run([sys.executable, "-c", "import sys; from standoff.cli import "
+                           "build_parser; build_parser(); print('pymavlink' in sys.modules)"],
+                          capture_output=True, text=True, timeout=300, env=ENV)
+    assert proc.stdout.split() == ["False"]
+
+
 @pytest.mark.parametrize("enabled", [True, False])
 def test_building_the_parser_leaves_the_collector_as_it_was(enabled):
     (gc.enable if enabled else gc.disable)()

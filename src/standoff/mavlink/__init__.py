@@ -4,7 +4,8 @@
   counter-clockwise) and MAVLink's NED / yaw from north.
 - ``link``: the connection, commands with their ACK checked, the roll-only attitude target.
 - ``node``: the guidance loop on the autopilot's clock, the targets, the safety hand-back.
-- ``fly``: the ``standoff fly`` command and its outputs.
+- ``parser``: the ``standoff fly`` options (no pymavlink: every command builds its parser).
+- ``cli``: the ``standoff fly`` command and its outputs.
 
 Needs the optional extra ``mavlink`` (pymavlink, pymap3d).
 """

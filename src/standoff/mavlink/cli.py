@@ -17,7 +17,7 @@ from pydantic import ValidationError
 from ..errors import InputError
 from ..fileio import atomic_write_text, inside
 from ..scenarios.metrics import _num
-from .link import URL_PATTERN, CommandError, Link, LinkError, check_url
+from .link import CommandError, Link, LinkError, check_url
 from .node import (GRAVITY, LOG_COLUMNS, GuidanceNode, NodeConfig, RemoteTarget, Telemetry,
                    VirtualTarget, prepare)
 
@@ -192,31 +192,3 @@ def cmd_fly(args):
           f"timeseries.csv, {len(figures)} figure(s); tail |r - r_d| flown "
           f"{f.get('final_distance_error_m')} m, kinematic {kin['final_distance_error_m']:.3g} m")
     return 0 if flight.status == "completed" else 1
-
-
-def add_parser(subparsers):
-    """Add the ``fly`` sub-command to the ``standoff`` parser."""
-    s = subparsers.add_parser("fly", help="fly a tracking scenario's law on a MAVLink autopilot "
-                              "(ArduPlane, real or SITL) around a virtual or real target")
-    s.add_argument("scenario", metavar="SCENARIO|FILE.toml")
-    s.add_argument("--mavlink", required=True, metavar="URL",
-                   help=f"connection, e.g. tcp:127.0.0.1:5760 (pattern {URL_PATTERN.pattern})")
-    s.add_argument("--law", metavar="SPEC", help="heading law: a registered name or "
-                   "path/to/file.py:NAME (default: the scenario's)")
-    s.add_argument("--duration", type=float, metavar="S",
-                   help="guided flight time [s] on the autopilot's clock (default: the scenario's)")
-    s.add_argument("--out", type=Path, required=True)
-    s.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
-    s.add_argument("--target-sysid", type=int, metavar="N",
-                   help="follow MAVLink system N (its GLOBAL_POSITION_INT) instead of a virtual target")
-    s.add_argument("--target-start", metavar="LAT,LON", help="virtual target's start [deg] "
-                   "(default: placed so that the aircraft starts at the scenario's relative position)")
-    s.add_argument("--guidance-rate", type=float, default=NodeConfig().guidance_rate_hz,
-                   metavar="HZ", help="law evaluations per second of autopilot time")
-    s.add_argument("--turn-rate-per-bank", type=float, default=1.0, metavar="K",
-                   help="the aircraft's measured psi' / (g tan(phi) / V); the bank commanded is "
-                   "atan(V u / (K g)) (default 1: a coordinated turn)")
-    s.add_argument("--no-plots", action="store_true", help="skip the figures")
-    s.add_argument("--force", action="store_true", help="write into a non-empty --out")
-    s.set_defaults(func=cmd_fly)
-    return s

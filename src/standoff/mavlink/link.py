@@ -5,17 +5,15 @@ guidance itself runs on the autopilot's clock (``node``).
 """
 
 import math
-import re
 import time
 
 from pymavlink import mavutil
 
 from ..errors import InputError
+from .parser import URL_PATTERN
 
 mavlink = mavutil.mavlink
 
-#: Connection strings accepted by ``--mavlink``: pymavlink's network forms, or a serial device.
-URL_PATTERN = re.compile(r"^((tcp|tcpin|udp|udpin|udpout):[A-Za-z0-9.\-]+:\d{1,5}|/dev/\S+)$")
 #: SET_ATTITUDE_TARGET type_mask for a roll-only target on ArduPlane, whose GUIDED handler
 #: (GCS_MAVLINK_Plane::handle_set_attitude_target) reads the rate-ignore bits as "which Euler
 #: angle of q to take": roll taken (bit 0 clear), pitch and yaw rate bits set, throttle ignored,

@@ -29,6 +29,7 @@ from ..control.law import Observation
 from ..estimators.target_velocity import bounded_estimate, observer_rates
 from .frames import LocalFrame, enu_from_ned, heading_from_yaw, wind_from_report
 from .link import CommandError, mavlink
+from .parser import GUIDANCE_RATE_HZ
 
 log = logging.getLogger("standoff.mavlink")
 
@@ -44,7 +45,7 @@ class NodeConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    guidance_rate_hz: float = Field(10.0, ge=2.0 / ROLL_TARGET_TIMEOUT_S, le=50.0)  # [Hz]
+    guidance_rate_hz: float = Field(GUIDANCE_RATE_HZ, ge=2.0 / ROLL_TARGET_TIMEOUT_S, le=50.0)  # [Hz]
     turn_rate_per_bank: float = Field(1.0, gt=0.0, le=2.0)   # K of psi' = K g tan(phi) / V [-]
     telemetry_rate_hz: float = Field(20.0, gt=0.0, le=100.0)   # requested message rate [Hz]
     stale_position_s: float = Field(1.0, gt=0.0)   # autopilot time without a position [s]
