@@ -281,7 +281,7 @@ def main(argv=None, freeze=False):
     """Entry point of the ``standoff`` command; returns the exit code (see the module docstring).
 
     ``freeze`` (the program, ``run``): once imported, the modules' objects are frozen out of the
-    garbage collector's reach (``_parser``), which suits only a process that ends after ``main``.
+    garbage collector's reach (``_parse``), which suits only a process that ends after ``main``.
 
     Only ``InputError`` (validated user input) becomes exit 2 with one line per problem; any
     other exception propagates with its traceback (exit 1). Ctrl-C is exit 130, never a
@@ -306,7 +306,7 @@ def main(argv=None, freeze=False):
 def _main(argv, freeze):
     try:
         try:
-            args = _parser(freeze).parse_args(argv)
+            args = _parse(argv, freeze)
         except SystemExit as stop:          # --help, or a bad option (argparse: exit 2)
             return stop.code
         warnings.showwarning = _warning_line
@@ -322,19 +322,21 @@ def _main(argv, freeze):
         return EXIT_INTERRUPTED
 
 
-def _parser(freeze):
-    """``build_parser`` with the cyclic garbage collector paused. Importing the commands' modules
-    (Numba's registries, the scenario models) creates ~140k long-lived objects, and the
-    collector's full passes over them took 0.13 s of a 0.88 s start-up (2026-12-21). With
-    ``freeze`` they are then frozen (``gc.freeze``), and later passes skip them: the first pass
-    after start-up took another 0.06 s."""
+def _parse(argv, freeze):
+    """The command's arguments, with the modules every command reads imported: the scenario
+    registry, and with it Numba and the laws. The cyclic garbage collector is paused meanwhile:
+    those imports create ~140k long-lived objects, and its full passes over them took 0.13 s of
+    a 0.88 s start-up (2026-12-21). With ``freeze`` the objects are then frozen (``gc.freeze``)
+    and later passes skip them: the first one after start-up took another 0.06 s. ``--help``
+    and a bad option exit before the imports."""
     enabled = gc.isenabled()
     gc.disable()
     try:
-        parser = build_parser()
+        args = build_parser().parse_args(argv)
+        from . import scenarios  # noqa: F401
         if freeze:
             gc.freeze()
-        return parser
+        return args
     finally:
         if enabled:
             gc.enable()

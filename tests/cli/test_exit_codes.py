@@ -15,7 +15,7 @@ from _signals import default_sigint
 
 import standoff.scenarios.runner as runner
 from standoff import errors
-from standoff.cli import _on_sigint, _parser, _retries, build_parser, main
+from standoff.cli import _on_sigint, _parse, _retries, build_parser, main
 
 ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
 
@@ -73,11 +73,11 @@ def test_the_parser_does_not_import_pymavlink():
 
 
 @pytest.mark.parametrize("enabled", [True, False])
-def test_building_the_parser_leaves_the_collector_as_it_was(enabled):
+def test_parsing_leaves_the_collector_as_it_was(enabled):
     (gc.enable if enabled else gc.disable)()
     frozen = gc.get_freeze_count()
     try:
-        _parser(freeze=False)
+        _parse(["list"], freeze=False)
         assert gc.get_freeze_count() == frozen
         assert gc.isenabled() is enabled
     finally:
