@@ -120,3 +120,26 @@ def test_compiling_every_part_in_changes_no_bit(monkeypatch, sid, sets):
         assert np.array_equal(value, got["1"].metrics[name], equal_nan=True), name
     for name, sig in got["0"].signals.items():
         assert np.array_equal(sig.values, got["1"].signals[name].values, equal_nan=True), name
+
+
+def test_leaving_out_the_decay_metric_keeps_every_other_metric_bit_for_bit():
+    # GIVEN ch3.s1 runs of (3.8) with |T| < v0 (Lemma 3.3's decay metric on) from a ring of
+    # starts, once with the metric and once without (decay_metric=False compiles it out)
+    sc = load_scenario("ch3.s1", ["duration=20.0"])
+    poses = _ring(sc, 11)
+    params = np.tile(tk.parameter_row(sc), (11, 1))
+    rows = params.copy()
+    on = tk.simulate_tracking(sc, poses=poses, params=params, record=False)
+    off = tk.simulate_tracking(sc, poses=poses, params=params, record=False, decay_metric=False)
+    assert "decay" in tk.batch_features(params, np.zeros((11, 0, tk.D_COUNT))).names
+    # THEN the ratio is NaN without it and measured (<= 1 + 1e-6, Lemma 3.3) with it, and every
+    # other metric and final state has the same bits; the caller's parameter rows are untouched
+    assert np.isnan(off.metrics["lemma33_decay_ratio_max"]).all()
+    assert (on.metrics["lemma33_decay_ratio_max"] > 0.0).all()
+    assert (on.metrics["lemma33_decay_ratio_max"] <= 1.0 + 1e-6).all()
+    for name, value in on.metrics.items():
+        if name != "lemma33_decay_ratio_max":
+            assert np.array_equal(value, off.metrics[name], equal_nan=True), name
+    for name, value in on.final.items():
+        assert np.array_equal(value, off.final[name]), name
+    assert np.array_equal(params, rows)

@@ -1005,7 +1005,8 @@ def lane_eligible(names, n_uavs):
     return n_uavs == 1 and not set(names) & set(_NOISE_PARTS + _WORLD_PARTS)
 
 
-def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, configs=None):
+def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, configs=None,
+                      decay_metric=True):
     """Simulate a tracking scenario, one run or a batch; returns a ``SimulationResult``.
 
     Parameters
@@ -1022,6 +1023,9 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, 
         instead of ``params``; ``config`` still gives the time grid and the law choices. Every
         run flies ``config``'s heading law (one compiled command per batch), each with its own
         parameters.
+    decay_metric : False leaves out Lemma 3.3's decay ratio, ~7 % of a ch3.s1 step
+        (``lemma33_decay_ratio_max`` is then NaN), for a caller that does not read it; the other
+        metrics keep their bits.
     """
     law = config.control.law
     if configs is not None:
@@ -1037,6 +1041,9 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, 
     if params is None:
         params = np.tile(parameter_row(config), (n_runs, 1))
     params = np.ascontiguousarray(params, dtype=float)
+    if not decay_metric:
+        params = params.copy()              # the caller's rows stay as they are
+        params[:, P_DECAY_RATE] = 0.0
     if configs is None:
         law_params = np.tile(config.control.law_params.row(), (n_runs, 1))
     state = np.zeros((n_runs, n_uav, S_COUNT))
@@ -1072,6 +1079,8 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, 
                             np.ascontiguousarray(law_params), tables, dists,
                             np.ascontiguousarray(seeds, dtype=np.int64), config.dt, n_steps,
                             every if record else 0, rec, metrics, status, fail)
+    if not decay_metric:
+        metrics[:, :, M_DECAY_RATIO] = np.nan
     signals = {name: Signal(name, unit, rec[:, :, :, idx], desc)
                for name, (idx, unit, desc) in SIGNALS.items()}
     if config.actuator is None:      # the bank of the coordinated turn that flies psi'

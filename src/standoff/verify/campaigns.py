@@ -156,7 +156,9 @@ def simulate_cases(scenario, base_sets, cases, horizons, n_uavs=1, signals=(),
     ``cases["x"], cases["y"], cases["psi"]`` ((B,) or (B, N)); every run has the seed of the
     scenario's own run. outputs: ``tracking_outputs`` of the batch. recorded: None, or the
     ``signals`` recorded at ``record_rate_hz``: {"t": (T,) [s], name: (T, B, N)} on the longest
-    horizon's time base, NaN after a shorter case's end.
+    horizon's time base, NaN after a shorter case's end. The kernel's Lemma 3.3 ratio is left
+    out (``decay_metric``, ~7 % of a step): no campaign reads it, lem3.3 computes its own from
+    the recorded course error.
     """
     base = _load(scenario, list(base_sets) + list(cases["_mutation"]))
     horizons = np.asarray(horizons, float)
@@ -171,7 +173,7 @@ def simulate_cases(scenario, base_sets, cases, horizons, n_uavs=1, signals=(),
         cfg = base.model_copy(update={"duration": float(d), "record_rate_hz": record_rate_hz})
         res = tk.simulate_tracking(cfg, poses=poses[idx], record=bool(signals),
                                    seeds=np.full(idx.size, seed, dtype=np.int64),
-                                   configs=[configs[i] for i in idx])
+                                   configs=[configs[i] for i in idx], decay_metric=False)
         for k, v in tracking_outputs(res).items():
             outputs.setdefault(k, np.empty((b,) + v.shape[1:]))[idx] = v
         cases_done(idx.size)
