@@ -1,6 +1,7 @@
 """The engine compiles in only the optional parts a batch uses (simulation/features.py): a run's
 result must not depend on which parts its batch compiled in."""
 
+import numba as nb
 import numpy as np
 import pytest
 
@@ -85,16 +86,60 @@ def test_recorded_lane_runs_equal_single_runs():
 
 
 @pytest.mark.parametrize("threads", [1, 2, 3, 8])
-def test_lane_blocks_hold_at_most_lanes_rows_and_keep_every_thread_busy(threads):
+def test_lane_blocks_split_the_runs_on_whole_vectors_and_keep_every_thread_busy(threads):
+    w = tk.LANE_WIDTH
     assert tk.lane_blocks(0, threads) == 0
-    for n in range(1, 300):
+    for n in range(1, 600):
         blocks = tk.lane_blocks(n, threads)
-        sizes = np.diff([k * n // blocks for k in range(blocks + 1)])
-        assert sizes.sum() == n and sizes.min() >= 1 and sizes.max() <= tk.LANES
-        assert sizes.max() - sizes.min() <= 1                       # rows spread evenly
+        bounds = [tk.block_bounds(k, blocks, n, True) for k in range(blocks)]
+        sizes = np.array([b1 - b0 for b0, b1 in bounds])
+        assert bounds[0][0] == 0 and bounds[-1][1] == n                     # in order, all runs
+        assert all(a[1] == b[0] for a, b in zip(bounds, bounds[1:]))
+        assert sizes.min() >= 1 and sizes.max() <= tk.LANES + w
+        even = -(-n // blocks)                                  # the even split's largest block
+        if n >= w * blocks:                  # whole vectors: only the last block has a remainder
+            assert all(b1 % w == 0 for _, b1 in bounds[:-1])
+            assert sizes.max() <= -(-even // w) * w           # never more than even, padded
+        else:
+            assert sizes.max() - sizes.min() <= 1
         if n >= threads:                                            # every thread has blocks,
             assert blocks % threads == 0                            # as many each
-    assert tk.lane_blocks(23, 2) == 2                               # 12 + 11, not 16 + 7
+    assert [tk.block_bounds(k, 4, 1000, True) for k in range(4)] == [
+        (0, 248), (248, 496), (496, 744), (744, 1000)]              # not 250 + 250 + 250 + 250
+    assert [tk.block_bounds(k, 3, 3, False) for k in range(3)] == [(0, 1), (1, 2), (2, 3)]
+
+
+def test_lane_rows_pad_three_or_more_scalar_rows_to_a_whole_vector():
+    w = tk.LANE_WIDTH
+    assert [tk.lane_rows(n) for n in (1, 2, 3, 7, 8, 9, 10, 11, 250, 251, 256)] == [
+        1, 2, w, w, w, 9, 10, 2 * w, 250, 256, 256]
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_padded_rows_change_no_bit_of_the_runs_kept(threads):
+    # GIVEN 11 runs whose last starts non-finite, and 3 runs: on 1 thread one lane block each,
+    # padded to 16 and 8 rows (copies of the last run); on 2 threads blocks of 6 + 5 (both
+    # padded to 8) and 2 + 1 (not padded). THEN every run equals itself run alone
+    sc = load_scenario("ch3.s1", ["duration=10.0"])
+    if nb.config.NUMBA_NUM_THREADS < threads:
+        pytest.skip(f"this machine gives Numba {nb.config.NUMBA_NUM_THREADS} thread(s)")
+    nb.set_num_threads(threads)
+    try:
+        for n in (11, 3):
+            poses = _ring(sc, n)
+            if n == 11:
+                poses[-1, 0, 1] = np.nan
+            batch = tk.simulate_tracking(sc, poses=poses, record=False)
+            assert list(batch.status) == [0] * (n - 1) + [1 if n == 11 else 0]
+            for b in range(n):
+                one = tk.simulate_tracking(sc, poses=poses[b:b + 1], record=False)
+                assert one.status[0] == batch.status[b]
+                for name, value in one.metrics.items():
+                    assert np.array_equal(value[0], batch.metrics[name][b], equal_nan=True), name
+                for name, value in one.final.items():
+                    assert np.array_equal(value[0], batch.final[name][b], equal_nan=True), name
+    finally:
+        nb.set_num_threads(nb.config.NUMBA_NUM_THREADS)
 
 
 @pytest.mark.parametrize("sid, sets", [

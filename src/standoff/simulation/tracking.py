@@ -200,6 +200,12 @@ M_COUNT = 18
 #: steps/s on 1 and 2 threads (2026-12-21, AVX-512): 64 rows 1.0e7 and 2.2e7, 128 1.4e7 and
 #: 2.7e7, 256 1.6e7 and 3.1e7, 512 1.55e7 and 3.15e7 (a loop's fixed cost over more rows).
 LANES = 256
+#: Rows of one vector register (AVX-512: 8 float64). A loop over a block's rows runs its last
+#: n mod LANE_WIDTH rows scalar, ~225 ns a row and step against ~440 ns for LANE_WIDTH more
+#: vector rows (ch3.s1, 1 thread, 2026-12-21): 54 rows took 77 ns a lane-step, 56 took 59.
+#: So block bounds fall on multiples of it (``block_bounds``), and a block with 3 or more
+#: remainder rows computes padded rows instead (``lane_rows``).
+LANE_WIDTH = 8
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
@@ -597,8 +603,9 @@ _Work = namedtuple("_Work", "k1 k2 k3 k4 tmp meas noise cs cmd sig prev_r tan_ha
 def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, seeds, b0, b1, dt,
                     n_steps, record_every, rec, metrics, status, fail):
     """Integrate one block in place: run b0 alone, its N UAVs as the rows, or with ``lanes`` the
-    single-UAV runs b0 .. b1 - 1, one row each, in lockstep. Writes the final state,
-    metrics, records, status (0 ok, 1 non-finite) and failure (t, UAV) of its runs.
+    single-UAV runs b0 .. b1 - 1, one row each (and the padded rows of ``lane_rows``), in
+    lockstep. Writes the final state, metrics, records, status (0 ok, 1 non-finite) and
+    failure (t, UAV) of its runs.
 
     F: the ``Features`` of the batch (simulation/features.py); a part it leaves out is not
     compiled in. The world's changes (dists), the random draws and the step's sampling decisions
@@ -608,7 +615,8 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
     target velocity's change dV (simulation/target.py) [m/s], or (0, D_COUNT) for a constant
     wind and target: the true T of a step is T + dV - dW, the wind W + dW.
     """
-    n = b1 - b0 if lanes else state.shape[1]
+    kept = b1 - b0 if lanes else state.shape[1]    # rows whose results are kept
+    n = lane_rows(kept) if lanes else kept
     runs = np.empty(n, dtype=np.int64)          # row i is UAV uavs[i] of run runs[i]
     uavs = np.empty(n, dtype=np.int64)
     st = np.empty((S_COUNT, n))
@@ -616,7 +624,7 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
     lp = np.empty((n, law_params.shape[1]))      # (row, K): a law reads its row lp[i]
     m = np.empty((M_COUNT, n))
     for i in range(n):          # element loops, not slice copies: less to compile per law
-        runs[i], uavs[i] = (b0 + i, 0) if lanes else (b0, i)
+        runs[i], uavs[i] = (b0 + min(i, kept - 1), 0) if lanes else (b0, i)
         b, u = runs[i], uavs[i]
         for c in range(S_COUNT):
             st[c, i] = state[b, u, c]
@@ -633,6 +641,7 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
                  np.zeros(n), np.ones(n), np.empty(n), np.empty((E_COUNT, n)),
                  np.ones(n, dtype=np.bool_), np.empty((S_COUNT, n)), np.empty(2), np.empty(2),
                  np.zeros((0, 2)))
+    work.alive[kept:] = False                   # padded rows (lane_rows)
     # State components with non-zero rates in some row: the lag, roll, airspeed and observer
     # components only when on (a component with zero rates integrates to itself).
     lag = roll = speed_lag = observer = False
@@ -669,7 +678,7 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
         held[0, i, 1] = st[S_Y, i] + held[1, i, 1]
     _advance(law, F, lanes, st, p, lp, m, runs, tables, dists[b0], work, active, sensors, gnss,
              track, windows, held, b0, dt, n_steps, record_every, rec, uavs, status, fail)
-    for i in range(n):
+    for i in range(kept):
         for c in range(S_COUNT):
             state[runs[i], uavs[i], c] = st[c, i] if work.alive[i] else work.stopped[c, i]
         for c in range(M_COUNT):
@@ -776,14 +785,33 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dist, work, active, sens
 
 
 def lane_blocks(n_runs, threads):
-    """Number B of lane blocks for ``n_runs`` runs; block k holds runs k n / B to
-    (k + 1) n / B - 1, at most LANES. B is a multiple of ``threads`` (one run each if there are
-    no more runs), so the threads share the rows evenly: 23 runs on 2 threads are 12 + 11, not
-    16 + 7 (a block costs in proportion to its rows)."""
+    """Number B of lane blocks for ``n_runs`` runs (``block_bounds``): about LANES rows each, B
+    a multiple of ``threads`` (one run each if there are no more runs), so that the threads
+    share the rows evenly."""
     if n_runs <= threads:
         return n_runs
     blocks = (n_runs + LANES - 1) // LANES
     return (blocks + threads - 1) // threads * threads
+
+
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
+def block_bounds(k, blocks, n_runs, lanes):
+    """Runs [b0, b1) of block k of ``blocks``. With ``lanes`` and at least LANE_WIDTH runs a
+    block, the bounds are multiples of LANE_WIDTH, so that only the last block has a scalar
+    remainder; else the runs are shared evenly (block k: k n / B to (k + 1) n / B - 1)."""
+    unit = LANE_WIDTH if lanes and n_runs >= LANE_WIDTH * blocks else 1
+    units = (n_runs + unit - 1) // unit
+    return (min(n_runs, unit * (k * units // blocks)),
+            min(n_runs, unit * ((k + 1) * units // blocks)))
+
+
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
+def lane_rows(n):
+    """Rows a lane block of ``n`` runs computes: ``n``, or ``n`` padded up to a multiple of
+    LANE_WIDTH when 3 or more rows would run scalar (LANE_WIDTH). A padded row copies the
+    block's last run and is never alive: nothing of it is kept."""
+    r = n % LANE_WIDTH
+    return n + LANE_WIDTH - r if r >= 3 else n
 
 
 # Compiled (and cached) once per heading law and set of features: ``law`` is a ``HeadingLaw``,
@@ -793,7 +821,8 @@ def lane_blocks(n_runs, threads):
 def simulate_tracking_batch(law, features, lanes, blocks, state, params, law_params, tables,
                             dists, seeds, dt, n_steps, record_every, rec, metrics, status, fail):
     """Integrate B independent runs in parallel, in place: with ``lanes`` (``lane_eligible``)
-    blocks of up to LANES single-UAV runs in lockstep, else one run per block.
+    blocks of about LANES single-UAV runs in lockstep (``block_bounds``), else one run per
+    block.
 
     law: the ``HeadingLaw``; law_params (B, K) its parameter rows; features: the parts of the
     closed loop some run uses (``batch_features``); blocks: ``lane_blocks`` with lanes, else B;
@@ -802,11 +831,10 @@ def simulate_tracking_batch(law, features, lanes, blocks, state, params, law_par
     seeds (B,) int64; rec (T_rec, B, N, R_COUNT); metrics (B, N, M_COUNT), initialised by the
     caller; status (B,) int64, 0 on entry; fail (B, 2): time [s] and UAV of a non-finite state.
     """
-    n_runs = state.shape[0]
     for k in nb.prange(blocks):
+        b0, b1 = block_bounds(k, blocks, state.shape[0], lanes)
         _simulate_block(law, features, lanes, state, params, law_params, tables, dists, seeds,
-                        k * n_runs // blocks, (k + 1) * n_runs // blocks, dt, n_steps,
-                        record_every, rec, metrics, status, fail)
+                        b0, b1, dt, n_steps, record_every, rec, metrics, status, fail)
 
 
 # --- Python driver ---------------------------------------------------------------------------
