@@ -805,7 +805,7 @@ def block_bounds(k, blocks, n_runs, lanes):
             min(n_runs, unit * ((k + 1) * units // blocks)))
 
 
-@nb.njit(cache=True, error_model="numpy", _nrt=False)
+@nb.njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def lane_rows(n):
     """Rows a lane block of ``n`` runs computes: ``n``, or ``n`` padded up to a multiple of
     LANE_WIDTH when 3 or more rows would run scalar (LANE_WIDTH). A padded row copies the
