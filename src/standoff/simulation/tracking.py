@@ -187,7 +187,7 @@ M_COUNT = 18
 
 
 # The kernel advances a *block* of rows in lockstep: the N UAVs of one run, or, in a batch that
-# allows it (``lane_eligible``), one UAV of each of up to LANES single-UAV runs. Block arrays are
+# allows it (``lane_eligible``), one UAV of each of about LANES single-UAV runs. Block arrays are
 # (component, row), so that each component of the rows is contiguous and LLVM vectorizes the
 # loops over the rows (4 rows per AVX2 instruction); p (P_COUNT, rows) holds each row's run
 # parameters, the law's parameter rows are (row, K). A row's arithmetic never depends on the other rows of a lane
