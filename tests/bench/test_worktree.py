@@ -65,6 +65,16 @@ def test_a_commit_that_cannot_run_the_workload_is_one_line(tmp_path, monkeypatch
                               "ImportError: no mc")
 
 
+def test_this_packages_kernel_rows_come_from_a_fresh_process_of_this_package():
+    # the same script as the commit's side: its tail error is this package's, bit for bit
+    rows = lattice._kernel_rows(None, 3)
+    sc, poses = lattice.lattice_scenario(), lattice.lattice_poses(3)
+    here = lattice.lattice_kernel.measure_kernel(sc, poses, 1)
+    assert [r["threads"] for r in rows] == lattice.lattice_kernel.thread_counts()
+    assert all(r["steps_per_s"] > 0 and r["mean_tail_error_m"] == here["mean_tail_error_m"]
+               for r in rows)
+
+
 def test_each_row_is_the_fastest_of_its_rounds():
     def row(rate):
         return {"steps_per_s": rate, "seconds": 1.0 / rate}

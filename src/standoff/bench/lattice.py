@@ -6,7 +6,8 @@ psi = -pi + 2 pi ((53 i) mod 997) / 997, measured in one run of the bench as:
 
 * ``c_reference``: benchmarks/ch3_reference.c (the same closed loop, scalar, one core), built
   with the system's C compiler at -O3 -march=native;
-* ``kernel``: ``simulate_tracking`` in this process after a warm-up, with 1 and 2 Numba threads;
+* ``kernel``: ``simulate_tracking`` after a warm-up, with 1 and 2 Numba threads, in a fresh
+  process (``bench/lattice_kernel.py``), as the commit's of ``previous``;
 * ``whole_process``: ``standoff mc ch3.s1 --initial lattice.csv --set duration=300`` as a
   subprocess, start-up, compilation cache load and runs.csv included;
 * ``numpy_rk4``: the NumPy peer of ``bench.core`` on a subset, extrapolated per step;
@@ -34,7 +35,7 @@ import numpy as np
 
 from ..errors import InputError
 from . import lattice_kernel, worktree
-from .lattice_kernel import lattice_poses, lattice_scenario, measure_kernel, thread_counts
+from .lattice_kernel import lattice_poses, lattice_scenario
 
 REFERENCE_C = Path(__file__).resolve().parents[3] / "benchmarks" / "ch3_reference.c"
 
@@ -81,17 +82,23 @@ def _whole_process(poses, n_steps, workdir, name, tree=None):
             "mean_tail_error_m": float(np.mean(errs))}
 
 
+def _kernel_rows(tree, n_runs):
+    """``bench/lattice_kernel.py``'s rows in a fresh process, on ``tree``'s sources or, with
+    None, this package's: both sides of a comparison are measured alike."""
+    out = worktree.run_python(tree, ["-P", lattice_kernel.__file__, str(n_runs)])
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
 def _ours(sc, poses, workdir, name):
-    """This package's kernel rows (in this process) and whole process."""
-    return {"kernel": [measure_kernel(sc, poses, t) for t in thread_counts()],
+    """This package's kernel rows and whole process."""
+    return {"kernel": _kernel_rows(None, poses.shape[0]),
             "whole_process": _whole_process(poses, sc.n_steps, workdir, name)}
 
 
 def _previous(rev, tree, commit, sc, poses, workdir, name):
     """The kernel rows and the whole process of commit ``rev`` checked out at ``tree``."""
     try:
-        out = worktree.run_python(tree, ["-P", lattice_kernel.__file__, str(poses.shape[0])])
-        kernel = json.loads(out.stdout.strip().splitlines()[-1])
+        kernel = _kernel_rows(tree, poses.shape[0])
         whole = _whole_process(poses, sc.n_steps, workdir, name, tree)
     except subprocess.CalledProcessError as err:
         last = (err.stderr or "").strip().splitlines()[-1:] or ["no output"]

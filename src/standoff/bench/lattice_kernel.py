@@ -1,6 +1,7 @@
-"""The lattice workload's kernel-only measurement, also run as a script on another commit's
-sources (``standoff bench --lattice --against REV``): it uses only ``load_scenario`` and
-``simulate_tracking``, whose interface every commit with the lattice bench shares.
+"""The lattice workload's kernel-only measurement, run as a script in a fresh process by
+``standoff bench --lattice``, on this package and, with ``--against REV``, on another commit's
+sources: it uses only ``load_scenario`` and ``simulate_tracking``, whose interface every commit
+with the lattice bench shares.
 
     python lattice_kernel.py N_RUNS       # prints a JSON list, one row per thread count
 """
