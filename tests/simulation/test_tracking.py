@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from standoff.analysis.tracking import (course_error_decay_rate, distance_upper_bound,
-                                        feasibility_margin)
+from standoff.analysis.tracking import (course_error_decay_rate, course_error_decay_ratio,
+                                        distance_upper_bound, feasibility_margin)
 from standoff.scenarios.registry import load_scenario
 from standoff.simulation import tracking as tk
 from standoff.simulation.config import replace
@@ -145,3 +145,19 @@ def test_a_start_on_the_orbit_leaves_the_lemma33_ratio_off():
     m = tk.simulate_tracking(sc, poses=poses, record=False).metrics["lemma33_decay_ratio_max"]
     assert m[0, 0] == 0.0
     assert 0.0 < m[1, 0] <= 1.0
+
+
+def test_the_kernels_lemma33_ratio_is_the_ratio_of_its_recorded_course_error():
+    # GIVEN ch3.s2 (noise, velocity uncertainty, heading-rate lag: (3.19) need not hold, the
+    # ratio exceeds 1) recorded at every step: the kernel's running ratio, its maximum numerator
+    # divided once at the end, must equal max |tan(chi_e/2)| e^(k2 t) / |tan(chi_e0/2)| computed
+    # from the recorded course error with tan and exp (the steps the metrics fold: t < duration)
+    sc = load_scenario("ch3.s2", ["duration=150", "record_rate_hz=100"])
+    res = tk.simulate_tracking(sc)
+    k2 = course_error_decay_rate(sc.control.law_params.gain, sc.uav.airspeed,
+                                 math.hypot(*sc.world.moving_target_velocity),
+                                 sc.guidance.standoff_radius)
+    want = course_error_decay_ratio(res.t[:-1], res["course_error"][:-1, 0, 0], k2)
+    got = res.metrics["lemma33_decay_ratio_max"][0, 0]
+    assert want > 1.0
+    assert got == pytest.approx(want, rel=1e-9)

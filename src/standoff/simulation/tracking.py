@@ -472,8 +472,9 @@ def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, alive
     ``growth`` (rows,) is exp(k2 t) of Lemma 3.3, kept by the caller as a running product;
     ``tan_half0`` (rows,) is |tan(chi_e0 / 2)| of the initial course errors, computed once, and
     ``half`` (rows,) that of this step; the |chi_e| of the ``last`` step (or of a UAV's last step
-    before it is lost) is the final one. Rows not ``alive`` (a stopped run of a lane block) and
-    lost UAVs are skipped.
+    before it is lost) is the final one; M_DECAY_RATIO holds the maximum of Lemma 3.3's
+    numerator until the run's end (``_decay_ratio``). Rows not ``alive`` (a stopped run of a lane
+    block) and lost UAVs are skipped.
     """
     n = sig.shape[1]
     for i in range(n):
@@ -511,12 +512,11 @@ def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, alive
     for i in range(n if on(F, "threat") else 0):
         inside = (p[P_THREAT_RADIUS, i] > 0.0) & (sig[R_DISTANCE, i] < p[P_THREAT_RADIUS, i])
         m[M_EXPOSURE_TIME, i] += dt if _counted(sig, alive, i) & inside else 0.0
-    for i in range(n if on(F, "decay") else 0):
-        den = tan_half0[i]
-        kept = (_counted(sig, alive, i) & (p[P_DECAY_RATE, i] > 0.0) & (den > 0.0)
+    for i in range(n if on(F, "decay") else 0):   # the ratio's numerator (``_decay_ratio``)
+        kept = (_counted(sig, alive, i) & (p[P_DECAY_RATE, i] > 0.0) & (tan_half0[i] > 0.0)
                 & (half[i] > HALF_TAN_FLOOR))
-        ratio = max(m[M_DECAY_RATIO, i], np.divide(half[i] * growth[i], den))
-        m[M_DECAY_RATIO, i] = ratio if kept else m[M_DECAY_RATIO, i]
+        peak = max(m[M_DECAY_RATIO, i], half[i] * growth[i])
+        m[M_DECAY_RATIO, i] = peak if kept else m[M_DECAY_RATIO, i]
     for i in range(n):
         final = _counted(sig, alive, i) & (last or not _uav_active(F, p, i, t + dt))
         m[M_FINAL_COURSE_ERROR, i] = (abs(sig[R_COURSE_ERROR, i]) if final
@@ -527,6 +527,17 @@ def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, alive
 def _counted(sig, alive, i):
     """Whether row i's step enters the metrics: its UAV flies and its run has not stopped."""
     return (sig[R_ACTIVE, i] >= 0.5) & alive[i]
+
+
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
+def _decay_ratio(F, tan_half0, m):
+    """Lemma 3.3's ratio max_t |tan(chi_e/2)| e^{k2 t} / |tan(chi_e0/2)| from the maximum of its
+    numerator (``_update_metrics``): one division a run, not one a step. Division by a positive
+    number is monotone in IEEE rounding, so the quotient of the maximum is the maximum of the
+    quotients, bit for bit; a row without a denominator (0) kept no step and stays 0."""
+    for i in range(m.shape[1] if on(F, "decay") else 0):
+        if tan_half0[i] > 0.0:
+            m[M_DECAY_RATIO, i] /= tan_half0[i]
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
@@ -678,6 +689,7 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
         held[0, i, 1] = st[S_Y, i] + held[1, i, 1]
     _advance(law, F, lanes, st, p, lp, m, runs, tables, dists[b0], work, active, sensors, gnss,
              track, windows, held, b0, dt, n_steps, record_every, rec, uavs, status, fail)
+    _decay_ratio(F, work.tan_half0, m)
     for i in range(kept):
         for c in range(S_COUNT):
             state[runs[i], uavs[i], c] = st[c, i] if work.alive[i] else work.stopped[c, i]
