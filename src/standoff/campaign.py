@@ -56,9 +56,10 @@ CHUNK_SIZE = 256
 #: Default cases per simulator batch (a multiple of CHUNK_SIZE, so chunks are drawn once).
 #: Large, because a campaign groups a batch's cases by horizon (one kernel call per group) and
 #: the kernel's lane blocks fill only with many cases per group. thm3.1 (~50 horizons, LANES
-#: 64): 4096 cases 52.4 s in batches of 1024, 29.7 s in one; 8192 cases 58.9 s in two, 44.7 s
-#: in one; 16384 cases 97.6 s in two, 99.5 s in one (peak RSS 221 and 246 MB).
-DEFAULT_BATCH_SIZE = 8192
+#: 256, 2026-12-21), 32768 cases in three alternating rounds: batches of 8192 174.5-253.4 s,
+#: 16384 126.9-194.5 s, 32768 105.4-173.2 s (peak RSS 213, 238 and 290 MB); 10^6 cases at
+#: dt = 0.5 s peak at 444, 755 and 774 MB.
+DEFAULT_BATCH_SIZE = 32768
 #: Multiples of the derived horizon at which inconclusive cases are re-run; the last is the cap.
 HORIZON_FACTORS = (2.0, 4.0)
 #: A re-run at twice the horizon whose error (1 - margin) is above this fraction of the
@@ -329,7 +330,7 @@ _BATCH_PROGRESS = contextvars.ContextVar("batch_progress", default=None)
 def cases_done(n):
     """Report that ``n`` more cases of the running batch are simulated (a campaign's simulator
     calls it after each kernel call): ``run_campaign``'s bar then moves within a batch, which
-    takes ~35 s for thm3.1's 8192 cases, not once per batch. A no-op elsewhere."""
+    takes minutes for thm3.1's 32768 cases, not once per batch. A no-op elsewhere."""
     tick = _BATCH_PROGRESS.get()
     if tick is not None:
         tick(n)
