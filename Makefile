@@ -24,8 +24,9 @@ warm: $(STAMP)
 	$(VENV)/bin/standoff run ch6.s1 --set duration=0.1 --no-plots --force --out $(VENV)/warm/ch6 >/dev/null; \
 	status=$$?; wait $$pid && exit $$status
 
+# The log ends with the 20 slowest tests: where the suite's time goes on a given machine.
 test: warm
-	OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -n 2 --dist loadfile
+	OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -n 2 --dist loadfile --durations=20
 
 # Nightly: the generated hostile-input corpus (tests/hostile/test_corpus.py) at 10^4 cases per test.
 fuzz: warm

@@ -1038,7 +1038,7 @@ def compiled_features(used):
 
 
 def lane_eligible(names, n_uavs):
-    """True when runs of a batch can advance in lockstep, LANES per thread: one UAV per run (a
+    """True when runs of a batch can advance in lockstep, about LANES a block: one UAV per run (a
     run's rows are its UAVs otherwise), no random draws inside the kernel and no per-run decision
     of a step (noise, uncertainty, faults, hold: the noise group) and no per-run world series
     (the world group)."""
