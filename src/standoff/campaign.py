@@ -352,17 +352,6 @@ class _BatchBar:
         self(self.size - self.shown)
 
 
-def batch_bounds(n, batch_size):
-    """Cases [a, b) of each batch of ``n``: the fewest batches of at most ``batch_size``,
-    of nearly equal sizes (multiples of CHUNK_SIZE when ``batch_size`` is one, so chunks are
-    drawn once), not full batches and a small remainder whose horizon groups fill few lanes."""
-    batches = -(-n // batch_size)
-    size = -(-n // batches)
-    if batch_size % CHUNK_SIZE == 0:
-        size = -(-size // CHUNK_SIZE) * CHUNK_SIZE
-    return [(a, min(a + size, n)) for a in range(0, n, size)]
-
-
 def run_campaign(campaign, runs=None, seed=0, batch_size=None, dask=None,
                  progress=True, mutation=(), client=None):
     """Run ``runs`` cases of ``campaign`` (default its ``default_runs``, capped at ``max_runs``)
@@ -372,9 +361,9 @@ def run_campaign(campaign, runs=None, seed=0, batch_size=None, dask=None,
     dask : None (this process), "local" (a 2-worker LocalCluster started and closed here) or a
         scheduler address; client : an existing ``distributed.Client`` (overrides ``dask``).
         The re-runs of inconclusive cases run in this process.
-    batch_size : at most this many cases per kernel call (``batch_bounds``); default the
-        campaign's, else DEFAULT_BATCH_SIZE in this process, and on Dask ceil(runs / (4 x
-        workers)) (at most that) so every worker gets batches.
+    batch_size : cases per kernel call; default the campaign's, else DEFAULT_BATCH_SIZE in this
+        process, and on Dask ceil(runs / (4 x workers)) (at most that) so every worker gets
+        batches.
     progress : a tqdm bar over runs (runs/s, ETA) on stderr; in this process it moves after
         each kernel call of a batch (``cases_done``), on Dask after each batch.
     mutation : override strings simulated instead of the claim's law (``campaign.mutation``
@@ -398,7 +387,7 @@ def run_campaign(campaign, runs=None, seed=0, batch_size=None, dask=None,
             batch_size = max(1, min(batch_size, math.ceil(n / (4 * workers))))
     if batch_size < 1:
         raise ValueError(f"batch size {batch_size}: must be >= 1")
-    bounds = batch_bounds(n, batch_size)
+    bounds = [(a, min(a + batch_size, n)) for a in range(0, n, batch_size)]
     mutation = tuple(mutation)
     bar = None
     if progress:
