@@ -531,7 +531,7 @@ def _counted(sig, alive, i):
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _decay_ratio(F, tan_half0, m):
-    """Lemma 3.3's ratio max_t |tan(chi_e/2)| e^{k2 t} / |tan(chi_e0/2)| from the maximum of its
+    """Lemma 3.3's ratio (3.19), max_t |tan(chi_e/2)| e^{k2 t} / |tan(chi_e0/2)|, from the max of its
     numerator (``_update_metrics``): one division a run, not one a step. Division by a positive
     number is monotone in IEEE rounding, so the quotient of the maximum is the maximum of the
     quotients, bit for bit; a row without a denominator (0) kept no step and stays 0."""
