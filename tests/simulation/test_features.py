@@ -18,7 +18,10 @@ def test_batch_features_are_the_groups_some_run_uses():
     sc = load_scenario("ch3.s1", ["duration=1.0"])
     p = tk.parameter_row(sc)[None]
     none = np.zeros((1, 0, tk.D_COUNT))
-    assert _groups(tk.batch_features(p, none)) == {("decay",)}   # (3.8) with |T| < v0: Lemma 3.3
+    # (3.8) with |T| < v0: Lemma 3.3's ratio, and the running statistics unless left out
+    assert _groups(tk.batch_features(p, none)) == {("decay",), ("stats",)}
+    p[:, tk.P_STATS] = 0.0
+    assert _groups(tk.batch_features(p, none)) == {("decay",)}
     noisy = replace(sc, {"noise.position_noise_std": 2.0})
     mixed = np.stack([tk.parameter_row(sc), tk.parameter_row(noisy)])
     noise_group = ("noise", "uncertainty", "dropout", "hold", "loss")
@@ -142,12 +145,13 @@ def test_padded_rows_change_no_bit_of_the_runs_kept(threads):
         nb.set_num_threads(nb.config.NUMBA_NUM_THREADS)
 
 
-@pytest.mark.parametrize("sid, sets", [
-    ("ch3.s1", ["duration=20.0"]),                               # lanes, the decay group only
-    ("ch5.s1", ["duration=20.0", 'control.airspeed_law="constant"']),   # 3 UAVs, the same
-    ("world.ch3_turbulence", ["duration=20.0"]),                 # the world and sensor groups
+@pytest.mark.parametrize("sid, sets, stats", [
+    # lanes, the decay group only, without the running statistics (as the campaigns run it)
+    ("ch3.s1", ["duration=20.0"], False),
+    ("ch5.s1", ["duration=20.0", 'control.airspeed_law="constant"'], True),   # 3 UAVs
+    ("world.ch3_turbulence", ["duration=20.0"], True),           # the world and sensor groups
 ])
-def test_compiling_every_part_in_changes_no_bit(monkeypatch, sid, sets):
+def test_compiling_every_part_in_changes_no_bit(monkeypatch, sid, sets, stats):
     # GIVEN a batch compiled with only the parts it uses (production) and with every part
     # (STANDOFF_COMPILE_ALL_PARTS=1, the test suite's setting): bit-identical results
     sc = load_scenario(sid, sets)
@@ -156,7 +160,7 @@ def test_compiling_every_part_in_changes_no_bit(monkeypatch, sid, sets):
     got = {}
     for flag in ("0", "1"):
         monkeypatch.setenv("STANDOFF_COMPILE_ALL_PARTS", flag)
-        got[flag] = tk.simulate_tracking(sc, poses=poses)
+        got[flag] = tk.simulate_tracking(sc, poses=poses, running_stats=stats)
     assert tk.batch_features(tk.parameter_row(sc)[None],
                              np.zeros((1, 0, tk.D_COUNT))).names < tk.ALL_PARTS.names
     for name, value in got["0"].final.items():
@@ -188,3 +192,31 @@ def test_leaving_out_the_decay_metric_keeps_every_other_metric_bit_for_bit():
     for name, value in on.final.items():
         assert np.array_equal(value, off.final[name]), name
     assert np.array_equal(params, rows)
+
+
+@pytest.mark.parametrize("sid, sets, n_runs", [
+    ("ch3.s1", ["duration=20.0"], 11),                     # one lane block
+    ("ch5.s1", ["duration=20.0"], 2),                      # 3 UAVs, temporal separation
+    ("ch4.s1", ["duration=40.0"], 2),                      # the threat zone's metrics
+])
+def test_leaving_out_the_running_stats_keeps_every_other_metric_bit_for_bit(sid, sets, n_runs):
+    # GIVEN runs with and without the running statistics (running_stats=False, as the
+    # campaigns run the claims that read only final values)
+    sc = load_scenario(sid, sets)
+    poses = np.repeat(tk.initial_poses(sc)[None], n_runs, axis=0)
+    poses[:, :, 2] += np.linspace(-1.5, 1.5, n_runs)[:, None]
+    on = tk.simulate_tracking(sc, poses=poses, record=False)
+    off = tk.simulate_tracking(sc, poses=poses, record=False, running_stats=False)
+    # THEN the metrics of STATS_METRICS are NaN without them and measured with them, and
+    # every other metric (final errors, steps, settle time, threat zone, separation) and the
+    # final state have the same bits
+    stats = {"final_distance_error_m", "saturated_fraction", "min_distance_m", "max_distance_m",
+             "min_airspeed_m_s", "max_airspeed_m_s", "control_effort_rad2_s"}
+    for name in stats:
+        assert np.isnan(off.metrics[name]).all() and np.isfinite(on.metrics[name]).all(), name
+    assert (on.metrics["min_distance_m"] <= on.metrics["max_distance_m"]).all()
+    for name, value in on.metrics.items():
+        if name not in stats:
+            assert np.array_equal(value, off.metrics[name], equal_nan=True), name
+    for name, value in on.final.items():
+        assert np.array_equal(value, off.final[name]), name

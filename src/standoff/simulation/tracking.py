@@ -132,7 +132,8 @@ P_EVASIVE_RATE = 47       # [target] evasive max turn rate [rad/s]; 0: no evasiv
 P_EVASIVE_VX = 48         # its initial inertial velocity (v_x, v_y) [m/s]; speed kept
 P_EVASIVE_VY = 49
 P_AIRSPEED_TIME_CONSTANT = 50  # tau_v [s] of the [actuator] airspeed response; 0: v = command
-P_COUNT = 51
+P_STATS = 51              # 1: the running statistics (STATS_METRICS) are kept; 0: left out
+P_COUNT = 52
 
 AIRSPEED_CONSTANT = 0     # v = v0
 AIRSPEED_TEMPORAL = 1     # eqs. (5.8)-(5.9)
@@ -384,7 +385,8 @@ def _record(F, state, meas, cs, cmd, p, tables, runs, t, t_next, env, full, last
 
     ``full`` False (metrics only, no history kept) fills just what ``_update_metrics`` and
     ``_count_crossings`` read: distance, course error, heading rate, airspeed, activity and,
-    with the temporal-separation law, the separation errors.
+    with the temporal-separation law, the separation errors; without the running statistics
+    (the "stats" part), decay and loss, the heading rate and airspeed only at the ``last`` step.
 
     The course error is chi_e of (3.4) of the true relative velocity at the true position,
     whatever the law, evaluated when ``full``, at the ``last`` step, and at a UAV's last step
@@ -395,7 +397,8 @@ def _record(F, state, meas, cs, cmd, p, tables, runs, t, t_next, env, full, last
     works in).
     """
     n = state.shape[1]
-    for i in range(n):      # what every step needs: one loop LLVM vectorizes (hypot: numerics)
+    rates = full or last or _stats(F, p) or on(F, "decay") or on(F, "loss")
+    for i in range(n if rates else 0):   # one loop LLVM vectorizes (hypot: numerics)
         v, u = constrain_inputs(cmd[C_AIRSPEED, i], cmd[C_HEADING_RATE, i], p[P_MIN_AIRSPEED, i],
                                 p[P_MAX_AIRSPEED, i], p[P_MAX_HEADING_RATE, i])
         v = _applied_airspeed(F, state, i, v, p)
@@ -406,6 +409,9 @@ def _record(F, state, meas, cs, cmd, p, tables, runs, t, t_next, env, full, last
             u = state[S_PSI_RATE, i]
         out[R_HEADING_RATE, i] = u
         out[R_AIRSPEED, i] = v
+        out[R_DISTANCE, i] = hypot(state[S_X, i], state[S_Y, i])
+        out[R_ACTIVE, i] = 1.0 if _uav_active(F, p, i, t) else 0.0
+    for i in range(0 if rates else n):   # what the final distance error and the threat read
         out[R_DISTANCE, i] = hypot(state[S_X, i], state[S_Y, i])
         out[R_ACTIVE, i] = 1.0 if _uav_active(F, p, i, t) else 0.0
     for i in range(n if full or last or on(F, "loss") else 0):
@@ -474,9 +480,12 @@ def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, alive
     ``half`` (rows,) that of this step; the |chi_e| of the ``last`` step (or of a UAV's last step
     before it is lost) is the final one; M_DECAY_RATIO holds the maximum of Lemma 3.3's
     numerator until the run's end (``_decay_ratio``). Rows not ``alive`` (a stopped run of a lane
-    block) and lost UAVs are skipped.
+    block) and lost UAVs are skipped. The running statistics (late means, extremes, saturation,
+    effort) are the "stats" part (``STATS_METRICS``); the late step count stays with the
+    separation errors, which it divides.
     """
     n = sig.shape[1]
+    stats = _stats(F, p)
     for i in range(n):
         ok = _counted(sig, alive, i)
         rd = p[P_STANDOFF_RADIUS, i]
@@ -484,7 +493,7 @@ def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, alive
         m[M_STEPS, i] += 1.0 if ok else 0.0
         m[M_FINAL_DISTANCE_ERROR, i] = err if ok else m[M_FINAL_DISTANCE_ERROR, i]
         m[M_LAST_OUTSIDE, i] = t if ok & (err > 0.05 * rd) else m[M_LAST_OUTSIDE, i]
-    for i in range(n if late else 0):
+    for i in range(n if late and (stats or on(F, "separation")) else 0):
         ok = _counted(sig, alive, i)
         m[M_LATE_DISTANCE_ERROR, i] += (abs(sig[R_DISTANCE, i] - p[P_STANDOFF_RADIUS, i]) if ok
                                         else 0.0)
@@ -493,17 +502,17 @@ def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, alive
         ok = _counted(sig, alive, i)
         m[M_LATE_SEPARATION_ERROR, i] += abs(sig[R_SEPARATION_ERROR, i]) if ok else 0.0
         m[M_LATE_SPATIAL_ERROR, i] += abs(sig[R_SPATIAL_ERROR, i]) if ok else 0.0
-    for i in range(n):
+    for i in range(n if stats else 0):
         ok = _counted(sig, alive, i)
         r = sig[R_DISTANCE, i]
         m[M_MIN_DISTANCE, i] = min(m[M_MIN_DISTANCE, i], r) if ok else m[M_MIN_DISTANCE, i]
         m[M_MAX_DISTANCE, i] = max(m[M_MAX_DISTANCE, i], r) if ok else m[M_MAX_DISTANCE, i]
-    for i in range(n):
+    for i in range(n if stats else 0):
         ok = _counted(sig, alive, i)
         v = sig[R_AIRSPEED, i]
         m[M_MIN_AIRSPEED, i] = min(m[M_MIN_AIRSPEED, i], v) if ok else m[M_MIN_AIRSPEED, i]
         m[M_MAX_AIRSPEED, i] = max(m[M_MAX_AIRSPEED, i], v) if ok else m[M_MAX_AIRSPEED, i]
-    for i in range(n):
+    for i in range(n if stats else 0):
         ok = _counted(sig, alive, i)
         u = sig[R_HEADING_RATE, i]
         saturated = abs(u) >= p[P_MAX_HEADING_RATE, i] * (1.0 - 1e-12)
@@ -521,6 +530,13 @@ def _update_metrics(F, sig, half, p, t, dt, late, last, tan_half0, growth, alive
         final = _counted(sig, alive, i) & (last or not _uav_active(F, p, i, t + dt))
         m[M_FINAL_COURSE_ERROR, i] = (abs(sig[R_COURSE_ERROR, i]) if final
                                       else m[M_FINAL_COURSE_ERROR, i])
+
+
+@nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
+def _stats(F, p):
+    """Whether the block keeps the running statistics: set for a whole batch
+    (``simulate_tracking``'s ``running_stats``), so row 0 speaks for the block."""
+    return on(F, "stats") and p[P_STATS, 0] > 0.0
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
@@ -894,6 +910,7 @@ def parameter_row(config):
     p[P_STANDOFF_RADIUS] = c.guidance.standoff_radius
     p[P_DIRECTION] = c.control.direction_sign
     p[P_TX], p[P_TY] = tx, ty
+    p[P_STATS] = 1.0
     p[P_WIND_X], p[P_WIND_Y] = c.world.wind_velocity
     if c.estimation.mode == "known":
         p[P_TX_ASSUMED], p[P_TY_ASSUMED] = tx, ty
@@ -1002,7 +1019,11 @@ _NOISE_PARTS = ("noise", "uncertainty", "dropout", "hold", "loss")
 _WORLD_PARTS = ("world", "sensors", "evasive")
 PART_GROUPS = (("decay",), ("observer", "stale"), _NOISE_PARTS,
                ("temporal", "separation", "threat"), ("lag", "actuator", "airspeed_lag"),
-               _WORLD_PARTS)
+               _WORLD_PARTS, ("stats",))
+#: The metric slots of the running statistics (the "stats" part of ``_update_metrics``): NaN
+#: when a caller leaves them out (``simulate_tracking``'s ``running_stats``).
+STATS_METRICS = (M_LATE_DISTANCE_ERROR, M_SATURATED_STEPS, M_MIN_DISTANCE, M_MAX_DISTANCE,
+                 M_MIN_AIRSPEED, M_MAX_AIRSPEED, M_CONTROL_EFFORT)
 
 
 def batch_features(params, dists):
@@ -1018,7 +1039,7 @@ def batch_features(params, dists):
         "uncertainty": p[:, P_VELOCITY_UNCERTAINTY] > 0.0, "hold": p[:, P_HOLD_STEPS] > 0.0,
         "dropout": p[:, P_DROPOUT_START] >= 0.0, "stale": p[:, P_STALE_START] >= 0.0,
         "loss": p[:, P_LOSS_UAV] >= 0.0, "sensors": p[:, P_SENSORS] > 0.0,
-        "evasive": p[:, P_EVASIVE_RATE] > 0.0,
+        "evasive": p[:, P_EVASIVE_RATE] > 0.0, "stats": p[:, P_STATS] > 0.0,
     }
     used["world"] = np.array([dists.shape[1] > 0])
     return Features([name for group in PART_GROUPS if any(used[n].any() for n in group)
@@ -1046,7 +1067,7 @@ def lane_eligible(names, n_uavs):
 
 
 def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, configs=None,
-                      decay_metric=True):
+                      decay_metric=True, running_stats=True):
     """Simulate a tracking scenario, one run or a batch; returns a ``SimulationResult``.
 
     Parameters
@@ -1066,6 +1087,10 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, 
     decay_metric : False leaves out Lemma 3.3's decay ratio, ~7 % of a ch3.s1 step
         (``lemma33_decay_ratio_max`` is then NaN), for a caller that does not read it; the other
         metrics keep their bits.
+    running_stats : False leaves out the running statistics (``STATS_METRICS``: the late mean
+        distance error, saturated fraction, extreme distances and airspeeds, control effort;
+        then NaN), for a caller that reads only the final errors, the steps, the settle time,
+        the threat zone's and separation metrics; these keep their bits.
     """
     law = config.control.law
     if configs is not None:
@@ -1081,9 +1106,10 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, 
     if params is None:
         params = np.tile(parameter_row(config), (n_runs, 1))
     params = np.ascontiguousarray(params, dtype=float)
-    if not decay_metric:
+    if not (decay_metric and running_stats):
         params = params.copy()              # the caller's rows stay as they are
-        params[:, P_DECAY_RATE] = 0.0
+        params[:, P_DECAY_RATE] = params[:, P_DECAY_RATE] if decay_metric else 0.0
+        params[:, P_STATS] = params[:, P_STATS] if running_stats else 0.0
     if configs is None:
         law_params = np.tile(config.control.law_params.row(), (n_runs, 1))
     state = np.zeros((n_runs, n_uav, S_COUNT))
@@ -1121,6 +1147,8 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, 
                             every if record else 0, rec, metrics, status, fail)
     if not decay_metric:
         metrics[:, :, M_DECAY_RATIO] = np.nan
+    if not running_stats:
+        metrics[:, :, list(STATS_METRICS)] = np.nan
     signals = {name: Signal(name, unit, rec[:, :, :, idx], desc)
                for name, (idx, unit, desc) in SIGNALS.items()}
     if config.actuator is None:      # the bank of the coordinated turn that flies psi'

@@ -147,7 +147,7 @@ def _case_config(base, cases, i):
 
 
 def simulate_cases(scenario, base_sets, cases, horizons, n_uavs=1, signals=(),
-                   record_rate_hz=None):
+                   record_rate_hz=None, running_stats=True):
     """Simulate the cases of one campaign batch; returns (outputs, recorded) in case order.
 
     ``scenario`` + ``base_sets`` + ``cases["_mutation"]``: the common configuration
@@ -158,7 +158,9 @@ def simulate_cases(scenario, base_sets, cases, horizons, n_uavs=1, signals=(),
     ``signals`` recorded at ``record_rate_hz``: {"t": (T,) [s], name: (T, B, N)} on the longest
     horizon's time base, NaN after a shorter case's end. The kernel's Lemma 3.3 ratio is left
     out (``decay_metric``, ~7 % of a step): no campaign reads it, lem3.3 computes its own from
-    the recorded course error.
+    the recorded course error. ``running_stats`` False leaves out the running statistics too
+    (``tk.STATS_METRICS``: late mean error, extremes, saturation, effort; NaN), for a campaign
+    that reads none of them.
     """
     base = _load(scenario, list(base_sets) + list(cases["_mutation"]))
     horizons = np.asarray(horizons, float)
@@ -173,7 +175,8 @@ def simulate_cases(scenario, base_sets, cases, horizons, n_uavs=1, signals=(),
         cfg = base.model_copy(update={"duration": float(d), "record_rate_hz": record_rate_hz})
         res = tk.simulate_tracking(cfg, poses=poses[idx], record=bool(signals),
                                    seeds=np.full(idx.size, seed, dtype=np.int64),
-                                   configs=[configs[i] for i in idx], decay_metric=False)
+                                   configs=[configs[i] for i in idx], decay_metric=False,
+                                   running_stats=running_stats)
         for k, v in tracking_outputs(res).items():
             outputs.setdefault(k, np.empty((b,) + v.shape[1:]))[idx] = v
         cases_done(idx.size)
@@ -235,7 +238,7 @@ def _ch3_convergence(cases, envelope):
     """Columns of thm3.1 / region3.7: convergence at the end of the derived horizon; with
     ``envelope`` a course error above (3.19) at the end (nominal k2, r0 > 0) is violated."""
     h = _ch3_horizon(cases)
-    out, _ = simulate_cases("ch3.s1", [_NO_WIND], cases, h)
+    out, _ = simulate_cases("ch3.s1", [_NO_WIND], cases, h, running_stats=False)
     violated = _nonfinite(out)
     cols = {"margin": _convergence_margin(out), "horizon_s": h,
             "final_distance_error_m": out["final_abs_distance_error_m"][:, 0],
@@ -356,7 +359,7 @@ def _lem33_horizon(cases):
 def _lem33_evaluate(cases):
     h = _lem33_horizon(cases)
     out, rec = simulate_cases("ch3.s1", [_NO_WIND], cases, h, signals=("course_error",),
-                              record_rate_hz=LEM33_RECORD_HZ)
+                              record_rate_hz=LEM33_RECORD_HZ, running_stats=False)
     k2 = _ch3_decay_rate(cases)
     ratio = course_error_decay_ratio(rec["t"], rec["course_error"][:, :, 0], k2)
     margin = 1.0 + DECAY_TOL - ratio
@@ -415,7 +418,7 @@ def _fixed_horizon(cases):
 def _obs_evaluate(cases):
     h = _fixed_horizon(cases)
     out, rec = simulate_cases("ch3.s3b", OBS_SETS, cases, h, signals=OBS_SIGNALS,
-                              record_rate_hz=1.0 / BASE_DURATION)
+                              record_rate_hz=1.0 / BASE_DURATION, running_stats=False)
     err = np.hypot(rec["velocity_estimate_x"][-1, :, 0] - cases["tx"],
                    rec["velocity_estimate_y"][-1, :, 0] - cases["ty"])
     return {"margin": 1.0 - err / OBSERVER_TOL, "horizon_s": h, "estimate_error_m_s": err,
@@ -501,7 +504,7 @@ def _ch4_exit_draw(rng, n):
 
 def _ch4_sim(cases):
     h = _fixed_horizon(cases)
-    out, _ = simulate_cases("ch3.s1", CH4_SETS, cases, h)
+    out, _ = simulate_cases("ch3.s1", CH4_SETS, cases, h, running_stats=False)
     return {k: v[:, 0] if v.ndim == 2 else v for k, v in out.items()}, h
 
 
@@ -659,7 +662,7 @@ def _thm51_evaluate(cases):
         psi = tk.aligned_heading(x, y, CH5["v0"], RD, tx[:, None], ty[:, None])
         sub = {"x": x, "y": y, "psi": psi, "tx": tx, "ty": ty, "_mutation": cases["_mutation"]}
         out, _ = simulate_cases("ch3.s1", CH5_SETS + [f"n_uavs={int(n_uav)}"], sub, h[idx],
-                                n_uavs=int(n_uav))
+                                n_uavs=int(n_uav), running_stats=False)
         err = out["final_temporal_separation_error_rad"][:, 1:].max(axis=1)
         cols["late_separation_error_rad"][idx] = err
         cols["margin"][idx] = 1.0 - err / SEPARATION_TOL
