@@ -24,14 +24,20 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_INPUT, f"standoff: error: {message}\n")
 
 
+def _say(text):
+    """``text`` as one line on stderr, in one write: ``print`` writes the text and its newline
+    apart, and a Ctrl-C between the two put the interrupt's message on the same line."""
+    sys.stderr.write(f"{text}\n")
+
+
 def _fail(message):
     for line in str(message).splitlines() or [""]:
-        print(f"standoff: error: {line}", file=sys.stderr)
+        _say(f"standoff: error: {line}")
     return EXIT_INPUT
 
 
 def _warning_line(message, category, filename, lineno, file=None, line=None):
-    print(f"standoff: warning: {message}", file=sys.stderr)
+    _say(f"standoff: warning: {message}")
 
 
 def _mib(text):
@@ -104,7 +110,7 @@ def cmd_check(args):
             bad += 1
             continue
         for msg in assumption_warnings(sc):
-            print(f"standoff: warning: {sc.id}: {msg}", file=sys.stderr)
+            _say(f"standoff: warning: {sc.id}: {msg}")
         print(f"{name}: ok ({sc.id}, {sc.kind})")
     return EXIT_INPUT if bad else 0
 
@@ -123,8 +129,8 @@ def _within_budget(name, overrides, args):
         if not args.decimate or rate is None:
             raise
         sc = load_scenario(name, [*overrides, f"record_rate_hz={rate!r}"])
-        print(f"standoff: warning: {sc.id}: recording decimated to record_rate_hz = {rate:.6g} Hz "
-              f"to fit the budget of {args.recording_budget:g} MiB", file=sys.stderr)
+        _say(f"standoff: warning: {sc.id}: recording decimated to record_rate_hz = {rate:.6g} Hz "
+             f"to fit the budget of {args.recording_budget:g} MiB")
     return sc
 
 
@@ -153,7 +159,7 @@ def cmd_run(args):
         if "reference" not in c.check:
             print(f"  [{c.verdict}] {c.text[:70]} — {c.check}, measured {c.measured}")
     if srun.failed:
-        print(f"standoff: error: {failure_line(sc.id, srun.failure)}", file=sys.stderr)
+        _say(f"standoff: error: {failure_line(sc.id, srun.failure)}")
         return EXIT_RUN_FAILED
     return 0
 
@@ -317,8 +323,7 @@ def _main(argv, freeze):
         sys.stdout = open(os.devnull, "w")
         return 0
     except KeyboardInterrupt:
-        print("standoff: interrupted; finished outputs are complete, nothing half-written is left",
-              file=sys.stderr)
+        _say("standoff: interrupted; finished outputs are complete, nothing half-written is left")
         return EXIT_INTERRUPTED
 
 

@@ -14,7 +14,7 @@ import pytest
 from _signals import default_sigint
 
 import standoff.scenarios.runner as runner
-from standoff import errors
+from standoff import cli, errors
 from standoff.cli import _on_sigint, _parse, _retries, build_parser, main
 
 ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
@@ -164,6 +164,29 @@ def test_a_ctrl_c_still_deferred_when_the_command_ends_is_dropped(monkeypatch, p
     assert main([]) == 0
     time.sleep(3 * cli.INTERRUPT_RETRY_S)
     assert not _retries and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_each_stderr_line_is_one_write(monkeypatch):
+    # GIVEN the command's error, warning and interrupt lines (a Ctrl-C between a line's text and
+    # its newline, two writes with print, once put the interrupt's message on the warning's line)
+    class Recorder:
+        def __init__(self):
+            self.writes = []
+
+        def write(self, text):
+            self.writes.append(text)
+
+        def flush(self):
+            pass
+
+    rec = Recorder()
+    monkeypatch.setattr(sys, "stderr", rec)
+    cli._fail("first problem\nsecond problem")
+    cli._warning_line("a warning", UserWarning, "f.py", 1)
+    cli._say("standoff: interrupted")
+    # THEN every write is one whole line with its newline
+    assert rec.writes == ["standoff: error: first problem\n", "standoff: error: second problem\n",
+                          "standoff: warning: a warning\n", "standoff: interrupted\n"]
 
 
 @pytest.mark.parametrize("delay", [0.5, 1.0, 2.0])

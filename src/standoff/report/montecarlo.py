@@ -384,7 +384,7 @@ def run_monte_carlo(args):
     path, n_runs, n_fail = run_campaign(
         scenario, args.initial, args.out, batch_size=args.batch_size,
         resume=getattr(args, "resume", False), force=args.force,
-        log=lambda msg: print(msg, file=sys.stderr))
+        log=lambda msg: sys.stderr.write(f"{msg}\n"))   # one write: a line Ctrl-C cannot split
     print(f"{scenario.id}: {n_runs} run(s), {n_runs - n_fail} completed, {n_fail} non-finite "
           f"-> {path}")
     return EXIT_RUN_FAILED if n_fail else 0
