@@ -220,3 +220,8 @@ def test_leaving_out_the_running_stats_keeps_every_other_metric_bit_for_bit(sid,
             assert np.array_equal(value, off.metrics[name], equal_nan=True), name
     for name, value in on.final.items():
         assert np.array_equal(value, off.final[name]), name
+    # AND the option, not the caller's rows, decides: rows that say "left out" still keep them
+    rows = np.tile(tk.parameter_row(sc), (n_runs, 1))
+    rows[:, tk.P_STATS] = 0.0
+    kept = tk.simulate_tracking(sc, poses=poses, params=rows, record=False)
+    assert np.array_equal(kept.metrics["min_distance_m"], on.metrics["min_distance_m"])

@@ -132,7 +132,8 @@ P_EVASIVE_RATE = 47       # [target] evasive max turn rate [rad/s]; 0: no evasiv
 P_EVASIVE_VX = 48         # its initial inertial velocity (v_x, v_y) [m/s]; speed kept
 P_EVASIVE_VY = 49
 P_AIRSPEED_TIME_CONSTANT = 50  # tau_v [s] of the [actuator] airspeed response; 0: v = command
-P_STATS = 51              # 1: the running statistics (STATS_METRICS) are kept; 0: left out
+P_STATS = 51              # 1: the running statistics (STATS_METRICS) kept; 0: left out (set by
+                          # simulate_tracking from running_stats)
 P_COUNT = 52
 
 AIRSPEED_CONSTANT = 0     # v = v0
@@ -1105,11 +1106,10 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, 
     n_runs, n_uav = poses.shape[0], poses.shape[1]
     if params is None:
         params = np.tile(parameter_row(config), (n_runs, 1))
-    params = np.ascontiguousarray(params, dtype=float)
-    if not (decay_metric and running_stats):
-        params = params.copy()              # the caller's rows stay as they are
-        params[:, P_DECAY_RATE] = params[:, P_DECAY_RATE] if decay_metric else 0.0
-        params[:, P_STATS] = params[:, P_STATS] if running_stats else 0.0
+    params = np.array(params, dtype=float)  # a copy: the caller's rows stay as they are
+    if not decay_metric:
+        params[:, P_DECAY_RATE] = 0.0
+    params[:, P_STATS] = 1.0 if running_stats else 0.0   # whatever the caller's rows say
     if configs is None:
         law_params = np.tile(config.control.law_params.row(), (n_runs, 1))
     state = np.zeros((n_runs, n_uav, S_COUNT))
