@@ -132,8 +132,8 @@ P_EVASIVE_RATE = 47       # [target] evasive max turn rate [rad/s]; 0: no evasiv
 P_EVASIVE_VX = 48         # its initial inertial velocity (v_x, v_y) [m/s]; speed kept
 P_EVASIVE_VY = 49
 P_AIRSPEED_TIME_CONSTANT = 50  # tau_v [s] of the [actuator] airspeed response; 0: v = command
-P_STATS = 51              # 1: the running statistics (STATS_METRICS) kept; 0: left out (set by
-                          # simulate_tracking from running_stats)
+P_STATS = 51              # 1: the running statistics (STATS_METRICS) kept; 0: left out. 1 in
+                          # parameter_row; simulate_tracking sets it from running_stats
 P_COUNT = 52
 
 AIRSPEED_CONSTANT = 0     # v = v0
