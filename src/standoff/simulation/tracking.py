@@ -420,11 +420,12 @@ def _record(F, state, meas, cs, cmd, p, tables, runs, t, t_next, env, full, last
             vx, vy = _true_velocity(cs, env, out, i)
             out[R_COURSE_ERROR, i] = course_error_and_rate(state[S_X, i], state[S_Y, i], vx, vy,
                                                            p[P_STANDOFF_RADIUS, i])[0]
+    # a select a row, not a store under the row's test: only so does LLVM vectorize the loop
     for i in range(n if on(F, "decay") else 0):
-        if p[P_DECAY_RATE, i] > 0.0:
-            vx, vy = _true_velocity(cs, env, out, i)
-            half[i] = course_error_half_tangent(state[S_X, i], state[S_Y, i], vx, vy,
-                                                p[P_STANDOFF_RADIUS, i])
+        vx, vy = _true_velocity(cs, env, out, i)
+        h = course_error_half_tangent(state[S_X, i], state[S_Y, i], vx, vy,
+                                      p[P_STANDOFF_RADIUS, i])
+        half[i] = h if p[P_DECAY_RATE, i] > 0.0 else half[i]
     for i in range(n if full or on(F, "separation") else 0):
         if not (full or p[P_SEPARATION, i] != 0.0):
             continue
