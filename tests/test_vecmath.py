@@ -1,4 +1,4 @@
-"""The branch-free polynomial sin, cos and atan2 of standoff.numerics: error bounds against
+"""The branch-free polynomial sin, cos, atan2 and tanh of standoff.numerics: error bounds against
 80-bit long double (and libm), special values, and the same bits scalar and vectorized."""
 
 import math
@@ -435,3 +435,71 @@ def test_the_hypot_loop_vectorizes_and_gives_the_scalar_bits():
     if not llvm.get_host_cpu_features().get("avx2", False):
         pytest.skip("no 256-bit vector unit")
     assert len(_packed_double_ops(_hypot_loop)) > 10
+
+
+# --- tanh: within 2 ulp of 80-bit tanhl, odd, the edges, vectorized == scalar ----------------
+
+TANH_ULP = 2.0
+
+
+@nb.njit
+def _tanh_loop(x, out):
+    for i in range(x.size):
+        out[i] = numerics.poly_tanh(x[i])
+
+
+@nb.njit
+def _tanh_scalar_loop(x, out, stop):
+    for i in range(x.size):
+        if x[i] == stop:
+            break
+        out[i] = numerics.poly_tanh(x[i])
+
+
+tanh = _one_output(_tanh_loop)
+
+
+def tanh_samples():
+    rng = np.random.default_rng(20261222)
+    n = 1_000_000
+    return {
+        "uniform on [-1, 1]": rng.uniform(-1, 1, n),
+        "uniform on [-25, 25]": rng.uniform(-25, 25, n),
+        "|x| log-uniform in 1e-320..100": rng.choice([-1.0, 1.0], n) * 10.0 ** rng.uniform(-320, 2, n),
+        "near the switch at 0.625": 0.625 + rng.uniform(-1e-3, 1e-3, 200_000),
+        "near 19.06 (tanh rounds to 1) and 22": np.concatenate(
+            [19.06 + rng.uniform(-0.1, 0.1, 100_000), 22.0 + rng.uniform(-1, 1, 100_000)]),
+    }
+
+
+@needs_extended
+@pytest.mark.parametrize("name", list(tanh_samples()))
+def test_tanh_within_two_ulp(name):
+    x = tanh_samples()[name]
+    got = tanh(x)
+    err = ulp_error(got, np.tanh(x.astype(LD)))
+    print(f"{name}: {x.size} points, max ulp tanh {float(err.max()):.3f}")
+    assert err.max() <= TANH_ULP
+
+
+def test_tanh_is_odd_with_the_edges_of_math_tanh():
+    x = np.concatenate(list(tanh_samples().values()))
+    assert same_bits(tanh(-x), -tanh(x))
+    edges = np.array([0.0, -0.0, 5e-324, -5e-324, 1e-300, np.inf, -np.inf, 22.0, 1e300, -1e308])
+    ref = np.array([math.tanh(v) for v in edges])
+    assert same_bits(tanh(edges), ref)
+    assert np.isnan(tanh(np.array([np.nan, -np.nan]))).all()
+    assert np.abs(tanh(x)).max() <= 1.0
+
+
+def test_the_tanh_loop_vectorizes_and_gives_the_scalar_bits():
+    x = np.concatenate([tanh_samples()["uniform on [-25, 25]"][:50_000],
+                        [0.0, -0.0, np.inf, -np.inf, np.nan, 0.625, 22.0]])
+    got, scalar = tanh(x), np.empty_like(x)
+    _tanh_scalar_loop(x, scalar, 0.5)                       # 0.5 is not in x: runs to the end
+    assert same_bits(got, scalar)
+    assert same_bits(got[::97], np.array([numerics.poly_tanh(v) for v in x[::97]]))
+    if not llvm.get_host_cpu_features().get("avx2", False):
+        pytest.skip("no 256-bit vector unit")
+    assert len(_packed_double_ops(_tanh_loop)) > 20
+    assert not _packed_double_ops(_tanh_scalar_loop)

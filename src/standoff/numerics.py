@@ -339,3 +339,63 @@ def hypot(x, y):
 def poly_atan(x):
     """atan x in [-pi/2, pi/2] [rad]: ``poly_atan2(x, 1.0)`` (within 2 ulp; measured 1.07)."""
     return poly_atan2(x, 1.0)
+
+
+# tanh x = x + x z P(z) / Q(z), z = x^2, |x| < 0.625: Cephes tanh.c (Moshier 1989); Q's leading
+# coefficient is 1. exp r = 1 + 2 r P(r^2) / (Q(r^2) - r P(r^2)), |r| <= ln2 / 2: Cephes exp.c,
+# with ln 2 split for the reduction (its first part has 15 bits: n * _LN2_HI is exact for n < 2**38).
+_TANH_P = (-9.64399179425052238628e-1, -9.92877231001918586564e1, -1.61468768441708447952e3)
+_TANH_Q = (1.12811678491632931402e2, 2.23548839060100448583e3, 4.84406305325125486048e3)
+_EXP_P = (1.26177193074810590878e-4, 3.02994407707441961300e-2, 9.99999999999999999910e-1)
+_EXP_Q = (3.00198505138664455042e-6, 2.52448340349684104192e-3, 2.27265548208155028766e-1,
+          2.00000000000000000009e0)
+_LOG2E = 1.4426950408889634
+_LN2_HI, _LN2_LO = 6.93145751953125e-1, 1.42860682030941723212e-6
+#: tanh x rounds to +-1 beyond |x| = 19.06; above this the exponential is not needed.
+_TANH_ONE = 22.0
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _halving(n, scale, digit, factor):
+    """One binary digit of 2**-n (``factor`` = 2**-digit): (n - digit, scale * factor) if
+    n >= digit, else (n, scale); exact for integer n < 2**53."""
+    take = n >= digit
+    return n - (digit if take else 0.0), scale * (factor if take else 1.0)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def poly_tanh(x):
+    """tanh x [-] without libm: branch-free, as the ``poly_*`` kernels above.
+
+    Method: with a = |x|, the Cephes tanh.c rational function (Moshier 1989) for a < 0.625;
+    else (1 - E) / (1 + E) with E = exp(-2a), both well conditioned for E <= exp(-1.25).
+    exp(-2a) = 2**-n exp(-r), n = round(2a / ln 2), r = 2a - n ln 2 (ln 2 in two parts), exp(-r)
+    the Cephes exp.c Pade form, and 2**-n a product of exact powers of two chosen by n's binary
+    digits (selects: no libm ldexp, which would keep a loop from vectorizing). a > 22 gives 1;
+    the sign of x is copied last, so tanh(-x) = -tanh(x) bit for bit and tanh(-0) = -0.
+
+    Accuracy: within 2 ulp; measured max 1.63 ulp against 80-bit tanhl over 3.4e6 points
+    (tests/test_vecmath.py), where glibc's tanh is off by up to 2.11 ulp and at most 3 doubles
+    away from this. +-inf gives +-1, NaN gives NaN.
+    """
+    a = abs(x)
+    z = a * a
+    small = a + a * z * np.divide((_TANH_P[0] * z + _TANH_P[1]) * z + _TANH_P[2],
+                                  ((z + _TANH_Q[0]) * z + _TANH_Q[1]) * z + _TANH_Q[2])
+    y = 2.0 * _TANH_ONE if a > _TANH_ONE else 2.0 * a     # NaN stays NaN
+    n = (y * _LOG2E + _ROUND) - _ROUND
+    u = (n * _LN2_HI - y) + n * _LN2_LO                   # -r
+    uu = u * u
+    pu = u * ((_EXP_P[0] * uu + _EXP_P[1]) * uu + _EXP_P[2])
+    e = 1.0 + 2.0 * np.divide(pu, ((_EXP_Q[0] * uu + _EXP_Q[1]) * uu + _EXP_Q[2]) * uu
+                              + _EXP_Q[3] - pu)          # exp(-r)
+    n, scale = _halving(n, 1.0, 32.0, 2.0**-32)          # 2**-n for n in [0, 64)
+    n, scale = _halving(n, scale, 16.0, 2.0**-16)
+    n, scale = _halving(n, scale, 8.0, 2.0**-8)
+    n, scale = _halving(n, scale, 4.0, 2.0**-4)
+    n, scale = _halving(n, scale, 2.0, 0.25)
+    scale *= 0.5 if n >= 1.0 else 1.0
+    big_e = e * scale                                      # exp(-2a), exact scaling
+    large = np.divide(1.0 - big_e, 1.0 + big_e)
+    t = small if a < 0.625 else (1.0 if a > _TANH_ONE else large)
+    return math.copysign(t, x)

@@ -9,31 +9,35 @@ import math
 
 import numba as nb
 import numpy as np
-from ..numerics import ufunc_twin
+from ..numerics import poly_tanh, ufunc_twin
 
 _F8_2 = "float64(float64,float64)"
 
 
 @nb.njit(cache=True, error_model="numpy")
 def bounded_estimate(phi_hat, velocity_bound):
-    """Estimate parameterisation (3.26): T_hat = T* tanh(phi_hat) [m/s]; |T_hat| < T* always."""
-    return velocity_bound * math.tanh(phi_hat)
+    """Estimate parameterisation (3.26): T_hat = T* tanh(phi_hat) [m/s]; |T_hat| <= T* always.
+
+    tanh is ``numerics.poly_tanh`` (<= 2 ulp), not libm's: in the engine's lane loops a libm
+    call runs once per lane, and this runs at every RK4 stage of an observer run."""
+    return velocity_bound * poly_tanh(phi_hat)
 
 
 @nb.njit(cache=True, error_model="numpy")
-def observer_rates(airspeed, heading, x_meas, y_meas, x_hat, y_hat, phi_x_hat, phi_y_hat,
-                   position_gain_x, position_gain_y, adaptation_gain, velocity_bound):
+def observer_rates(airspeed, cos_heading, sin_heading, x_meas, y_meas, x_hat, y_hat, phi_x_hat,
+                   phi_y_hat, position_gain_x, position_gain_y, adaptation_gain, velocity_bound):
     """Observer (3.27) with the update laws (3.28).
 
     x_hat' = v cos psi - T_hat_x + k3 (x_r - x_hat),  phi_x_hat' = -gamma (x_r - x_hat),
-    and likewise in y with k4. ``x_meas, y_meas`` is the (possibly noisy) measured relative
-    position. Returns (x_hat', y_hat', phi_x_hat', phi_y_hat').
+    and likewise in y with k4. ``cos_heading, sin_heading`` are cos psi, sin psi (the caller's:
+    the engine has them from the stage's ``poly_sincos``); ``x_meas, y_meas`` is the (possibly
+    noisy) measured relative position. Returns (x_hat', y_hat', phi_x_hat', phi_y_hat').
     """
     ex = x_meas - x_hat
     ey = y_meas - y_hat
-    return (airspeed * math.cos(heading) - bounded_estimate(phi_x_hat, velocity_bound)
+    return (airspeed * cos_heading - bounded_estimate(phi_x_hat, velocity_bound)
             + position_gain_x * ex,
-            airspeed * math.sin(heading) - bounded_estimate(phi_y_hat, velocity_bound)
+            airspeed * sin_heading - bounded_estimate(phi_y_hat, velocity_bound)
             + position_gain_y * ey,
             -adaptation_gain * ex,
             -adaptation_gain * ey)

@@ -224,14 +224,15 @@ def fly_jsbsim(sc, poses, progress=True):
             heading[i] += wrap_to_pi(0.5 * math.pi - fdm["attitude/psi-rad"] - heading[i])
             v = fdm["velocities/vt-fps"] * FT
             that_x, that_y = _assumed_velocity(est, observer[i], t_x, t_y)
-            obs = Observation(x_r[i], d * y_r[i], d * heading[i], math.cos(heading[i]),
-                              d * math.sin(heading[i]), v, that_x, d * that_y, t, rd,
-                              sc.uav.max_heading_rate, sc.control.threat_radius)
+            cos_psi, sin_psi = math.cos(heading[i]), math.sin(heading[i])
+            obs = Observation(x_r[i], d * y_r[i], d * heading[i], cos_psi, d * sin_psi, v,
+                              that_x, d * that_y, t, rd, sc.uav.max_heading_rate,
+                              sc.control.threat_radius)
             u = saturate(d * law.command(obs, prm), sc.uav.max_heading_rate)
             bank_cmd[i] = -bank_command(u, v, model.bank_limit)
             if est.mode == "observer":
                 observer[i] += dt_g * np.array(observer_rates(
-                    v, heading[i], x_r[i], y_r[i], *observer[i], est.position_gain,
+                    v, cos_psi, sin_psi, x_r[i], y_r[i], *observer[i], est.position_gain,
                     est.position_gain, est.adaptation_gain, est.velocity_bound))
             chi_e, _ = course_error_and_rate(x_r[i], y_r[i], fdm["velocities/v-east-fps"] * FT - tgt_vx,
                                              fdm["velocities/v-north-fps"] * FT - tgt_vy, rd)

@@ -158,8 +158,9 @@ class VelocityObserver:
         """T_hat (x, y) [m/s] after a step of ``dt`` [s] with this tick's measurement."""
         if self.state is None:
             self.state = (x_r, y_r, 0.0, 0.0)
-        rates = observer_rates(airspeed, heading, x_r, y_r, *self.state, self.position_gain,
-                               self.position_gain, self.adaptation_gain, self.velocity_bound)
+        rates = observer_rates(airspeed, math.cos(heading), math.sin(heading), x_r, y_r,
+                               *self.state, self.position_gain, self.position_gain,
+                               self.adaptation_gain, self.velocity_bound)
         self.state = tuple(s + dt * r for s, r in zip(self.state, rates))
         return (bounded_estimate(self.state[2], self.velocity_bound),
                 bounded_estimate(self.state[3], self.velocity_bound))

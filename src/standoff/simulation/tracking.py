@@ -285,22 +285,29 @@ def _applied_airspeed(F, state, i, v, p):
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
+def _applied_inputs(F, state, cmd, p, i):
+    """Row i's commanded (v_c, u) through the input constraints (2.2), the one place where they
+    act, and the airspeed v it flies (``_applied_airspeed``): (v_c, u, v)."""
+    v_c, u = constrain_inputs(cmd[C_AIRSPEED, i], cmd[C_HEADING_RATE, i], p[P_MIN_AIRSPEED, i],
+                              p[P_MAX_AIRSPEED, i], p[P_MAX_HEADING_RATE, i])
+    return v_c, u, _applied_airspeed(F, state, i, v_c, p)
+
+
+@nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
 def _rates(F, state, meas, cs, cmd, p, t, env, out, i):
-    """d state / dt of row i (into out[:, i]): (2.5), the lag of §3.4.2, the observer
-    (3.27)-(3.28).
+    """d state / dt of row i (into out[:, i]): (2.5), the lag of §3.4.2; the observer's are
+    ``_observer_row``'s.
 
     ``env`` (E_COUNT, rows) holds the true T and the wind W of this step [m/s]: the target's
     inertial velocity is T + W. The commanded (v, u) pass through the input constraints
-    (2.2) here, the one place where they act. A lost UAV is frozen (zero rates). A component
-    that row i's parts do not move is not written: it stays 0 from ``_simulate_block``.
+    (2.2) (``_applied_inputs``). A lost UAV is frozen (zero rates). A component that row i's
+    parts do not move is not written: it stays 0 from ``_simulate_block``.
     """
     if not _uav_active(F, p, i, t):
         for c in range(S_COUNT):
             out[c, i] = 0.0
         return
-    v_c, u = constrain_inputs(cmd[C_AIRSPEED, i], cmd[C_HEADING_RATE, i], p[P_MIN_AIRSPEED, i],
-                              p[P_MAX_AIRSPEED, i], p[P_MAX_HEADING_RATE, i])
-    v = _applied_airspeed(F, state, i, v_c, p)
+    v_c, u, v = _applied_inputs(F, state, cmd, p, i)
     if on(F, "airspeed_lag") and p[P_AIRSPEED_TIME_CONSTANT, i] > 0.0:   # (v_c - v) / tau_v
         out[S_AIRSPEED, i] = first_order_lag_rate(v, v_c, p[P_AIRSPEED_TIME_CONSTANT, i],
                                                   math.inf)
@@ -317,19 +324,33 @@ def _rates(F, state, meas, cs, cmd, p, t, env, out, i):
         out[S_PSI_RATE, i] = heading_rate_lag(u, state[S_PSI_RATE, i], p[P_LAG, i])
     else:
         out[S_PSI, i] = u
-    if on(F, "observer") and p[P_OBSERVER, i] > 0.5:
-        dx, dy, dpx, dpy = observer_rates(v, state[S_PSI, i], meas[0, i], meas[1, i],
-                                          state[S_XHAT, i], state[S_YHAT, i], state[S_PHIX, i],
-                                          state[S_PHIY, i], p[P_K3, i], p[P_K4, i],
-                                          p[P_GAMMA, i], p[P_TSTAR, i])
-        out[S_XHAT, i] = dx
-        out[S_YHAT, i] = dy
-        stale = (on(F, "stale") and p[P_STALE_START, i] >= 0.0
-                 and p[P_STALE_START, i] <= t < p[P_STALE_END, i])
-        out[S_PHIX, i] = 0.0 if stale else dpx    # stale-estimate fault: phi_hat, hence T_hat,
-        out[S_PHIY, i] = 0.0 if stale else dpy    # held
     out[S_TGTX, i] = env[E_TX, i] + env[E_WX, i]
     out[S_TGTY, i] = env[E_TY, i] + env[E_WY, i]
+
+
+@nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
+def _observer_row(F, state, meas, cs, cmd, p, t, out, i):
+    """The observer's rates (3.27)-(3.28) of row i (into out[S_XHAT, i] .. out[S_PHIY, i]); 0 in
+    a row without the observer and for a lost UAV, as they would stay.
+
+    A loop of its own, with selects of 0.0 and not stores under the row's test or selects of the
+    old values: in one loop with ``_rates``' components LLVM needs too many run-time alias checks
+    to vectorize it, and a conditional store, or a load of another row of ``out``, keeps a loop
+    scalar."""
+    v = _applied_inputs(F, state, cmd, p, i)[2]
+    dx, dy, dpx, dpy = observer_rates(v, cs[0, i], cs[1, i], meas[0, i], meas[1, i],
+                                      state[S_XHAT, i], state[S_YHAT, i], state[S_PHIX, i],
+                                      state[S_PHIY, i], p[P_K3, i], p[P_K4, i], p[P_GAMMA, i],
+                                      p[P_TSTAR, i])
+    stale = (on(F, "stale") and p[P_STALE_START, i] >= 0.0
+             and p[P_STALE_START, i] <= t < p[P_STALE_END, i])
+    dpx = 0.0 if stale else dpx                   # stale-estimate fault: phi_hat, hence T_hat,
+    dpy = 0.0 if stale else dpy                   # held
+    moved = (p[P_OBSERVER, i] > 0.5) & _uav_active(F, p, i, t)
+    out[S_XHAT, i] = dx if moved else 0.0
+    out[S_YHAT, i] = dy if moved else 0.0
+    out[S_PHIX, i] = dpx if moved else 0.0
+    out[S_PHIY, i] = dpy if moved else 0.0
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
@@ -355,7 +376,8 @@ def _closed_loop(F, state, meas, noise, cs, p, tables, runs, t, env, measure, ev
                  cmd, out):
     """One RK4 stage of every row: cos psi, sin psi (``cs``, shared by the laws, the rates and
     the step's record), the measurement (``measure``: state + the step's noise), the laws
-    (``evaluate``; else the held commands ``cmd``) and the rates into ``out``.
+    (``evaluate``; else the held commands ``cmd``) and the rates into ``out`` (the observer's in
+    a loop of their own).
 
     One loop over the rows per part, each reading a few arrays and writing one: LLVM
     vectorizes each (the laws' and the rates' too, for a law written as docs/laws.md says) with
@@ -371,6 +393,8 @@ def _closed_loop(F, state, meas, noise, cs, p, tables, runs, t, env, measure, ev
         _commands(F, state, meas, cs, p, tables, runs, t, law, lp, cmd, i)
     for i in range(n):
         _rates(F, state, meas, cs, cmd, p, t, env, out, i)
+    for i in range(n if on(F, "observer") else 0):
+        _observer_row(F, state, meas, cs, cmd, p, t, out, i)
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
@@ -400,9 +424,7 @@ def _record(F, state, meas, cs, cmd, p, tables, runs, t, t_next, env, full, last
     n = state.shape[1]
     rates = full or last or _stats(F, p) or on(F, "decay") or on(F, "loss")
     for i in range(n if rates else 0):   # one loop LLVM vectorizes (hypot: numerics)
-        v, u = constrain_inputs(cmd[C_AIRSPEED, i], cmd[C_HEADING_RATE, i], p[P_MIN_AIRSPEED, i],
-                                p[P_MAX_AIRSPEED, i], p[P_MAX_HEADING_RATE, i])
-        v = _applied_airspeed(F, state, i, v, p)
+        _, u, v = _applied_inputs(F, state, cmd, p, i)
         if on(F, "actuator") and p[P_ACTUATOR, i] > 0.0:
             out[R_BANK, i] = _bank_angle(state, i, u, v, p)
             u = coordinated_turn_rate(out[R_BANK, i], v)
