@@ -1,15 +1,14 @@
 """Side by side: this tree against another commit (a git worktree), in alternating processes.
 
-    .venv/bin/python benchmarks/ab.py REV [--repeats 5] [--runs 1000] [--threads N]
+    .venv/bin/python benchmarks/ab.py REV [--repeats 5] [--runs 1000] [--threads N] [--scenario ID]
 
 Each round runs every workload once in each tree (fresh process, kernels from the cache, one
 warm-up call first), alternating the order; the report gives per-workload medians and the
 ratio this / REV. On a shared, noisy machine only the ratio of interleaved medians means much.
 Wall and CPU (process) time are both reported: under load the CPU time of a single-threaded run
-is the steadier figure. Workloads: one ch3.s1 run (30 000 RK4 steps, in process); ``--runs``
-ch3.s1 runs in one batch
-(starts on a ring); in this tree only: the same single run flying
-``benchmarks/outside_law.py:LAW``, (3.8) defined outside the package.
+is the steadier figure. Workloads, of ``--scenario`` (default ch3.s1): one run (ch3.s1: 30 000
+RK4 steps, in process); ``--runs`` runs in one batch (starts on a ring); in this tree only: the
+same single run flying ``benchmarks/outside_law.py:LAW``, (3.8) defined outside the package.
 """
 
 import argparse
@@ -27,9 +26,9 @@ import json, sys, time, math
 import numpy as np
 from standoff.scenarios.registry import load_scenario
 from standoff.simulation import tracking as tk
-law, runs = sys.argv[1], int(sys.argv[2])
+law, runs, scenario = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 sets = [] if law == "builtin" else [f'control.heading_law="{law}"']
-sc = load_scenario("ch3.s1", sets)
+sc = load_scenario(scenario, sets)
 x0, y0 = sc.uavs[0].position
 a = 2.0 * math.pi * np.arange(runs) / runs
 ring = np.stack([x0 * np.cos(a), y0 + x0 * np.sin(a), sc.uavs[0].heading + a], axis=-1)[:, None]
@@ -50,8 +49,8 @@ print(json.dumps(out))
 """
 
 
-def _probe(tree, law, runs, threads):
-    out = run_python(tree, ["-c", PROBE, law, str(runs)], threads)
+def _probe(tree, law, runs, threads, scenario):
+    out = run_python(tree, ["-c", PROBE, law, str(runs), scenario], threads)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -61,18 +60,20 @@ def main():
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--runs", type=int, default=1000)
     ap.add_argument("--threads", type=int, default=0, help="Numba threads (default: all)")
+    ap.add_argument("--scenario", default="ch3.s1", help="shipped scenario id (one UAV)")
     a = ap.parse_args()
     with worktree(a.rev) as (other, _):
         res = {"this": [], "other": [], "outside_law": []}
         for k in range(a.repeats):
             order = [("this", ROOT), ("other", other)][:: 1 if k % 2 == 0 else -1]
             for name, tree in order:
-                res[name].append(_probe(tree, "builtin", a.runs, a.threads))
+                res[name].append(_probe(tree, "builtin", a.runs, a.threads, a.scenario))
             res["outside_law"].append(_probe(ROOT, str(ROOT / "benchmarks" / "outside_law.py")
-                                             + ":LAW", 1, a.threads))
+                                             + ":LAW", 1, a.threads, a.scenario))
     med = {name: {key: statistics.median(r[key] for r in rows) for key in rows[0]}
            for name, rows in res.items()}
-    report = {"rev": a.rev, "repeats": a.repeats, "runs": a.runs, "threads": a.threads or "all",
+    report = {"rev": a.rev, "scenario": a.scenario, "repeats": a.repeats, "runs": a.runs,
+              "threads": a.threads or "all",
               "median": med,
               "single_ratio_this_over_rev": med["this"]["single_ms"] / med["other"]["single_ms"],
               "batch_throughput_ratio_this_over_rev": (med["this"]["batch_steps_per_s"]
