@@ -295,37 +295,43 @@ def _applied_inputs(F, state, cmd, p, i):
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
 def _rates(F, state, meas, cs, cmd, p, t, env, out, i):
-    """d state / dt of row i (into out[:, i]): (2.5), the lag of §3.4.2; the observer's are
-    ``_observer_row``'s.
+    """d state / dt of row i (into out[:, i]): (2.5), the lag of §3.4.2, the [actuator]'s roll and
+    airspeed responses (control/actuator.py); the observer's are ``_observer_row``'s.
 
     ``env`` (E_COUNT, rows) holds the true T and the wind W of this step [m/s]: the target's
     inertial velocity is T + W. The commanded (v, u) pass through the input constraints
     (2.2) (``_applied_inputs``). A lost UAV is frozen (zero rates). A component that row i's
-    parts do not move is not written: it stays 0 from ``_simulate_block``.
+    parts do not move stays 0: from ``_simulate_block``, or written as 0.0 (the lag's and the
+    airspeed response's, where their part is compiled in). The target's rates are
+    ``_closed_loop``'s.
     """
     if not _uav_active(F, p, i, t):
         for c in range(S_COUNT):
             out[c, i] = 0.0
         return
     v_c, u, v = _applied_inputs(F, state, cmd, p, i)
-    if on(F, "airspeed_lag") and p[P_AIRSPEED_TIME_CONSTANT, i] > 0.0:   # (v_c - v) / tau_v
-        out[S_AIRSPEED, i] = first_order_lag_rate(v, v_c, p[P_AIRSPEED_TIME_CONSTANT, i],
-                                                  math.inf)
+    # The optional parts' rates by selects of 0.0 (as ``_observer_row``), their tests combined
+    # with & (an `and` on a load is a branch): a store or a load under a row's test would keep
+    # the loop scalar.
+    if on(F, "airspeed_lag"):                     # (v_c - v) / tau_v
+        rate = first_order_lag_rate(v, v_c, p[P_AIRSPEED_TIME_CONSTANT, i], math.inf)
+        out[S_AIRSPEED, i] = rate if p[P_AIRSPEED_TIME_CONSTANT, i] > 0.0 else 0.0
     out[S_X, i], out[S_Y, i] = relative_velocity(v, cs[0, i], cs[1, i], env[E_TX, i], env[E_TY, i])
-    if on(F, "actuator") and p[P_ACTUATOR, i] > 0.0:
+    actuated = on(F, "actuator") and p[P_ACTUATOR, i] > 0.0
+    psi_rate = u
+    if on(F, "lag"):                              # the lag's, where no actuator turns the UAV
+        lagged = (p[P_LAG, i] > 0.0) & (not actuated)
+        lag_state = state[S_PSI_RATE, i]          # loaded outside the select: no masked load
+        out[S_PSI_RATE, i] = heading_rate_lag(u, lag_state, p[P_LAG, i]) if lagged else 0.0
+        psi_rate = lag_state if lagged else psi_rate
+    if actuated:        # libm's tan and atan, which a vectorized loop would call for every row
         phi = _bank_angle(state, i, u, v, p)
-        out[S_PSI, i] = coordinated_turn_rate(phi, v)
+        psi_rate = coordinated_turn_rate(phi, v)
         if p[P_ROLL_TIME_CONSTANT, i] > 0.0:
             out[S_BANK, i] = first_order_lag_rate(phi, bank_command(u, v, p[P_MAX_BANK, i]),
                                                   p[P_ROLL_TIME_CONSTANT, i],
                                                   p[P_MAX_ROLL_RATE, i])
-    elif on(F, "lag") and p[P_LAG, i] > 0.0:
-        out[S_PSI, i] = state[S_PSI_RATE, i]
-        out[S_PSI_RATE, i] = heading_rate_lag(u, state[S_PSI_RATE, i], p[P_LAG, i])
-    else:
-        out[S_PSI, i] = u
-    out[S_TGTX, i] = env[E_TX, i] + env[E_WX, i]
-    out[S_TGTY, i] = env[E_TY, i] + env[E_WY, i]
+    out[S_PSI, i] = psi_rate
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
@@ -393,6 +399,10 @@ def _closed_loop(F, state, meas, noise, cs, p, tables, runs, t, env, measure, ev
         _commands(F, state, meas, cs, p, tables, runs, t, law, lp, cmd, i)
     for i in range(n):
         _rates(F, state, meas, cs, cmd, p, t, env, out, i)
+    for i in range(n):   # the target's T + W (frozen with a lost UAV): fewer streams a loop
+        flying = _uav_active(F, p, i, t)
+        out[S_TGTX, i] = env[E_TX, i] + env[E_WX, i] if flying else 0.0
+        out[S_TGTY, i] = env[E_TY, i] + env[E_WY, i] if flying else 0.0
     for i in range(n if on(F, "observer") else 0):
         _observer_row(F, state, meas, cs, cmd, p, t, out, i)
 
@@ -424,12 +434,15 @@ def _record(F, state, meas, cs, cmd, p, tables, runs, t, t_next, env, full, last
     n = state.shape[1]
     rates = full or last or _stats(F, p) or on(F, "decay") or on(F, "loss")
     for i in range(n if rates else 0):   # one loop LLVM vectorizes (hypot: numerics)
-        _, u, v = _applied_inputs(F, state, cmd, p, i)
-        if on(F, "actuator") and p[P_ACTUATOR, i] > 0.0:
-            out[R_BANK, i] = _bank_angle(state, i, u, v, p)
+        _, u_c, v = _applied_inputs(F, state, cmd, p, i)
+        actuated = on(F, "actuator") and p[P_ACTUATOR, i] > 0.0
+        u = u_c
+        if on(F, "lag"):                          # selects, as in ``_rates``
+            lag_state = state[S_PSI_RATE, i]
+            u = lag_state if (p[P_LAG, i] > 0.0) & (not actuated) else u
+        if actuated:                              # a branch, as in ``_rates``
+            out[R_BANK, i] = _bank_angle(state, i, u_c, v, p)
             u = coordinated_turn_rate(out[R_BANK, i], v)
-        elif on(F, "lag") and p[P_LAG, i] > 0.0:
-            u = state[S_PSI_RATE, i]
         out[R_HEADING_RATE, i] = u
         out[R_AIRSPEED, i] = v
         out[R_DISTANCE, i] = hypot(state[S_X, i], state[S_Y, i])
@@ -1042,7 +1055,7 @@ def _world_changes(configs, params, seeds, dt, n_steps):
 _NOISE_PARTS = ("noise", "uncertainty", "dropout", "hold", "loss")
 _WORLD_PARTS = ("world", "sensors", "evasive")
 PART_GROUPS = (("decay",), ("observer", "stale"), _NOISE_PARTS,
-               ("temporal", "separation", "threat"), ("lag", "actuator", "airspeed_lag"),
+               ("temporal", "separation", "threat"), ("lag",), ("actuator", "airspeed_lag"),
                _WORLD_PARTS, ("stats",))
 #: The metric slots of the running statistics (the "stats" part of ``_update_metrics``): NaN
 #: when a caller leaves them out (``simulate_tracking``'s ``running_stats``).
