@@ -394,7 +394,7 @@ def poly_tanh(x):
     n, scale = _halving(n, scale, 8.0, 2.0**-8)
     n, scale = _halving(n, scale, 4.0, 2.0**-4)
     n, scale = _halving(n, scale, 2.0, 0.25)
-    scale *= 0.5 if n >= 1.0 else 1.0
+    _, scale = _halving(n, scale, 1.0, 0.5)
     big_e = e * scale                                      # exp(-2a), exact scaling
     large = np.divide(1.0 - big_e, 1.0 + big_e)
     t = small if a < 0.625 else (1.0 if a > _TANH_ONE else large)

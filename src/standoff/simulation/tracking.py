@@ -301,24 +301,23 @@ def _rates(F, state, meas, cs, cmd, p, t, env, out, i):
     ``env`` (E_COUNT, rows) holds the true T and the wind W of this step [m/s]: the target's
     inertial velocity is T + W. The commanded (v, u) pass through the input constraints
     (2.2) (``_applied_inputs``). A lost UAV is frozen (zero rates). A component that row i's
-    parts do not move stays 0: from ``_simulate_block``, or written as 0.0 (the lag's and the
-    airspeed response's, where their part is compiled in). The target's rates are
-    ``_closed_loop``'s.
+    parts do not move stays 0: from ``_simulate_block``, or written as 0.0 (the lag's, where
+    its part is compiled in). The target's rates are ``_closed_loop``'s.
     """
     if not _uav_active(F, p, i, t):
         for c in range(S_COUNT):
             out[c, i] = 0.0
         return
     v_c, u, v = _applied_inputs(F, state, cmd, p, i)
-    # The optional parts' rates by selects of 0.0 (as ``_observer_row``), their tests combined
-    # with & (an `and` on a load is a branch): a store or a load under a row's test would keep
-    # the loop scalar.
-    if on(F, "airspeed_lag"):                     # (v_c - v) / tau_v
-        rate = first_order_lag_rate(v, v_c, p[P_AIRSPEED_TIME_CONSTANT, i], math.inf)
-        out[S_AIRSPEED, i] = rate if p[P_AIRSPEED_TIME_CONSTANT, i] > 0.0 else 0.0
+    if on(F, "airspeed_lag") and p[P_AIRSPEED_TIME_CONSTANT, i] > 0.0:   # (v_c - v) / tau_v
+        out[S_AIRSPEED, i] = first_order_lag_rate(v, v_c, p[P_AIRSPEED_TIME_CONSTANT, i],
+                                                  math.inf)
     out[S_X, i], out[S_Y, i] = relative_velocity(v, cs[0, i], cs[1, i], env[E_TX, i], env[E_TY, i])
     actuated = on(F, "actuator") and p[P_ACTUATOR, i] > 0.0
     psi_rate = u
+    # The lag's rates by selects of 0.0 (as ``_observer_row``), its tests combined with & (an
+    # `and` on a load is a branch): a store or a load under a row's test keeps the loop scalar.
+    # The [actuator]'s group (the airspeed response too) keeps a branch for libm's tan and atan.
     if on(F, "lag"):                              # the lag's, where no actuator turns the UAV
         lagged = (p[P_LAG, i] > 0.0) & (not actuated)
         lag_state = state[S_PSI_RATE, i]          # loaded outside the select: no masked load
