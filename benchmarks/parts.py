@@ -34,10 +34,10 @@ def _sincos(st, cs, reps):
 
 
 @nb.njit(error_model="numpy")
-def _laws(F, st, meas, cs, p, tables, runs, law, lp, cmd, reps):
+def _laws(F, st, meas, cs, that, p, tables, runs, law, lp, cmd, reps):
     for r in range(reps):
         for i in range(st.shape[1]):
-            tk._commands(F, st, meas, cs, p, tables, runs, 0.0, law, lp, cmd, i)
+            tk._commands(F, st, meas, cs, that, p, tables, runs, 0.0, law, lp, cmd, i)
 
 
 @nb.njit(error_model="numpy")
@@ -48,10 +48,10 @@ def _rates(F, st, meas, cs, cmd, p, env, out, reps):
 
 
 @nb.njit(error_model="numpy")
-def _stage(F, st, meas, noise, cs, p, tables, runs, env, law, lp, cmd, out, reps):
+def _stage(F, st, meas, noise, cs, that, p, tables, runs, env, law, lp, cmd, out, reps):
     for r in range(reps):
-        tk._closed_loop(F, st, meas, noise, cs, p, tables, runs, 0.0, env, False, True, law, lp,
-                        cmd, out)
+        tk._closed_loop(F, st, meas, noise, cs, that, p, tables, runs, 0.0, env, False, True, law,
+                        lp, cmd, out)
 
 
 @nb.njit(error_model="numpy")
@@ -96,7 +96,7 @@ def main():
     st[tk.S_X], st[tk.S_Y], st[tk.S_PSI] = poses.T
     st[tk.S_AIRSPEED] = p[tk.P_AIRSPEED]
     tables, runs = np.zeros((n, 1)), np.arange(n)
-    meas, noise, cs = st[:2].copy(), np.zeros((2, n)), np.empty((2, n))
+    meas, noise, cs, that = st[:2].copy(), np.zeros((2, n)), np.empty((2, n)), np.empty((2, n))
     cmd, env = np.empty((tk.C_COUNT, n)), np.zeros((tk.E_COUNT, n))
     env[tk.E_TX], env[tk.E_TY] = p[tk.P_TX], p[tk.P_TY]
     sig, m = np.zeros((tk.R_COUNT, n)), np.zeros((tk.M_COUNT, n))
@@ -108,9 +108,9 @@ def main():
     nb.set_num_threads(1)
     parts = {
         "sincos": (_sincos, (st, cs)),
-        "laws": (_laws, (F, st, meas, cs, p, tables, runs, law, lp, cmd)),
+        "laws": (_laws, (F, st, meas, cs, that, p, tables, runs, law, lp, cmd)),
         "rates": (_rates, (F, st, meas, cs, cmd, p, env, out)),
-        "stage": (_stage, (F, st, meas, noise, cs, p, tables, runs, env, law, lp, cmd, out)),
+        "stage": (_stage, (F, st, meas, noise, cs, that, p, tables, runs, env, law, lp, cmd, out)),
         "record": (_record, (F, st, meas, cs, cmd, p, tables, runs, env, half, sig)),
         "metrics": (_metrics, (F, sig, half, p, tan_half0, growth, alive, m)),
         "rk4_and_guard": (_rk4, (st, k1, k2, k3, k4, tmp, active)),

@@ -27,8 +27,9 @@ def test_estimate_bounded(phi, tstar):
 @given(speeds(1.0, 40.0), angles(), POS, POS, POS, POS, PHI, PHI, floats(0.0, 10.0),
        floats(0.0, 10.0), floats(0.0, 1.0), TSTAR)
 def test_observer_rates_finite(v, psi, xm, ym, xh, yh, px, py, k3, k4, g, tstar):
+    tx, ty = bounded_estimate(px, tstar), bounded_estimate(py, tstar)
     assert all(math.isfinite(r) for r in observer_rates(v, math.cos(psi), math.sin(psi), xm, ym,
-                                                         xh, yh, px, py, k3, k4, g, tstar))
+                                                         xh, yh, tx, ty, k3, k4, g))
 
 
 @given(POS, POS, PHI, PHI, floats(-5.0, 5.0), floats(-5.0, 5.0), floats(1e-3, 1.0), TSTAR)

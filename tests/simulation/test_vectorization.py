@@ -21,8 +21,8 @@ def _lane_loop(row_function):
     """A loop over the rows of a lane block calling ``row_function``, compiled afresh."""
     if row_function == "commands":
         def loop(F, st, meas, cs, p, tables, runs, law, lp, cmd, env, out):
-            for i in range(st.shape[1]):
-                tk._commands(F, st, meas, cs, p, tables, runs, 0.0, law, lp, cmd, i)
+            for i in range(st.shape[1]):   # no observer: ``that`` (cs here) is not read
+                tk._commands(F, st, meas, cs, cs, p, tables, runs, 0.0, law, lp, cmd, i)
     else:
         def loop(F, st, meas, cs, p, tables, runs, law, lp, cmd, env, out):
             for i in range(st.shape[1]):

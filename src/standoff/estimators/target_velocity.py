@@ -24,21 +24,21 @@ def bounded_estimate(phi_hat, velocity_bound):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def observer_rates(airspeed, cos_heading, sin_heading, x_meas, y_meas, x_hat, y_hat, phi_x_hat,
-                   phi_y_hat, position_gain_x, position_gain_y, adaptation_gain, velocity_bound):
+def observer_rates(airspeed, cos_heading, sin_heading, x_meas, y_meas, x_hat, y_hat, estimate_x,
+                   estimate_y, position_gain_x, position_gain_y, adaptation_gain):
     """Observer (3.27) with the update laws (3.28).
 
     x_hat' = v cos psi - T_hat_x + k3 (x_r - x_hat),  phi_x_hat' = -gamma (x_r - x_hat),
     and likewise in y with k4. ``cos_heading, sin_heading`` are cos psi, sin psi (the caller's:
     the engine has them from the stage's ``poly_sincos``); ``x_meas, y_meas`` is the (possibly
-    noisy) measured relative position. Returns (x_hat', y_hat', phi_x_hat', phi_y_hat').
+    noisy) measured relative position; ``estimate_x, estimate_y`` is T_hat, the bounded estimate
+    (3.26) of the observer's phi_hat, which the caller has for its laws too. Returns (x_hat',
+    y_hat', phi_x_hat', phi_y_hat').
     """
     ex = x_meas - x_hat
     ey = y_meas - y_hat
-    return (airspeed * cos_heading - bounded_estimate(phi_x_hat, velocity_bound)
-            + position_gain_x * ex,
-            airspeed * sin_heading - bounded_estimate(phi_y_hat, velocity_bound)
-            + position_gain_y * ey,
+    return (airspeed * cos_heading - estimate_x + position_gain_x * ex,
+            airspeed * sin_heading - estimate_y + position_gain_y * ey,
             -adaptation_gain * ex,
             -adaptation_gain * ey)
 

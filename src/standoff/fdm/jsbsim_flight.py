@@ -232,8 +232,8 @@ def fly_jsbsim(sc, poses, progress=True):
             bank_cmd[i] = -bank_command(u, v, model.bank_limit)
             if est.mode == "observer":
                 observer[i] += dt_g * np.array(observer_rates(
-                    v, cos_psi, sin_psi, x_r[i], y_r[i], *observer[i], est.position_gain,
-                    est.position_gain, est.adaptation_gain, est.velocity_bound))
+                    v, cos_psi, sin_psi, x_r[i], y_r[i], observer[i][0], observer[i][1], that_x,
+                    that_y, est.position_gain, est.position_gain, est.adaptation_gain))
             chi_e, _ = course_error_and_rate(x_r[i], y_r[i], fdm["velocities/v-east-fps"] * FT - tgt_vx,
                                              fdm["velocities/v-north-fps"] * FT - tgt_vy, rd)
             row = {"x_r": x_r[i], "y_r": y_r[i], "heading": heading[i],

@@ -159,9 +159,13 @@ class VelocityObserver:
         if self.state is None:
             self.state = (x_r, y_r, 0.0, 0.0)
         rates = observer_rates(airspeed, math.cos(heading), math.sin(heading), x_r, y_r,
-                               *self.state, self.position_gain, self.position_gain,
-                               self.adaptation_gain, self.velocity_bound)
+                               self.state[0], self.state[1], *self._bounded(),
+                               self.position_gain, self.position_gain, self.adaptation_gain)
         self.state = tuple(s + dt * r for s, r in zip(self.state, rates))
+        return self._bounded()
+
+    def _bounded(self):
+        """T_hat (3.26) of the current state [m/s]."""
         return (bounded_estimate(self.state[2], self.velocity_bound),
                 bounded_estimate(self.state[3], self.velocity_bound))
 

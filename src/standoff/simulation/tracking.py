@@ -228,7 +228,9 @@ def _ahead(F, p, runs, i, t):
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _assumed_velocity(F, p, state, i):
-    """(T_x, T_y) UAV i's laws use: the observer's bounded estimate (3.26) or the assumed T."""
+    """(T_x, T_y) UAV i's laws use: the observer's bounded estimate (3.26) or the assumed T (with
+    the observer compiled in, ``_closed_loop`` keeps a stage's in ``that`` for the laws and the
+    observer's rates)."""
     if on(F, "observer") and p[P_OBSERVER, i] > 0.5:
         return (bounded_estimate(state[S_PHIX, i], p[P_TSTAR, i]),
                 bounded_estimate(state[S_PHIY, i], p[P_TSTAR, i]))
@@ -236,12 +238,14 @@ def _assumed_velocity(F, p, state, i):
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
-def _commands(F, state, meas, cs, p, tables, runs, t, law, lp, cmd, i):
+def _commands(F, state, meas, cs, that, p, tables, runs, t, law, lp, cmd, i):
     """Evaluate the laws of row i: airspeed (5.8)-(5.9) then the heading law.
 
     ``meas`` (2, rows) holds the measured relative positions the laws see (the rows ahead of i
-    included), ``cs`` (2, rows) cos psi, sin psi of the state, ``law`` the heading law's command
-    and ``lp`` (rows, K) its parameter rows; ``tables[runs[i]]`` is row i's temporal-phase table.
+    included), ``cs`` (2, rows) cos psi, sin psi of the state, ``that`` (2, rows) the T the laws
+    use (``_assumed_velocity``; filled, and read, only with the observer compiled in), ``law``
+    the heading law's command and ``lp`` (rows, K) its parameter rows; ``tables[runs[i]]`` is
+    row i's temporal-phase table.
     Writes the commanded airspeed and heading rate ``cmd[:, i]`` (before (2.2)).
     With ``P_DIRECTION`` = -1 the law sees the mirror image (y, psi, T_y negated) and its command
     is negated; with +1 the products are exact, so the counter-clockwise case is unchanged.
@@ -258,7 +262,10 @@ def _commands(F, state, meas, cs, p, tables, runs, t, law, lp, cmd, i):
             v = follower_airspeed(p[P_AIRSPEED, i], p[P_AIRSPEED_MARGIN, i], dtau,
                                   math.hypot(meas[0, j], meas[1, j]),
                                   math.hypot(meas[0, i], meas[1, i]), p[P_STANDOFF_RADIUS, i])
-    tx, ty = _assumed_velocity(F, p, state, i)
+    if on(F, "observer"):
+        tx, ty = that[0, i], that[1, i]
+    else:
+        tx, ty = _assumed_velocity(F, p, state, i)
     obs = Observation(meas[0, i], d * meas[1, i], d * state[S_PSI, i], cs[0, i], d * cs[1, i],
                       v, tx, d * ty, t, p[P_STANDOFF_RADIUS, i],
                       p[P_MAX_HEADING_RATE, i], p[P_THREAT_RADIUS, i])
@@ -334,7 +341,7 @@ def _rates(F, state, meas, cs, cmd, p, t, env, out, i):
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
-def _observer_row(F, state, meas, cs, cmd, p, t, out, i):
+def _observer_row(F, state, meas, cs, that, cmd, p, t, out, i):
     """The observer's rates (3.27)-(3.28) of row i (into out[S_XHAT, i] .. out[S_PHIY, i]); 0 in
     a row without the observer and for a lost UAV, as they would stay.
 
@@ -344,9 +351,8 @@ def _observer_row(F, state, meas, cs, cmd, p, t, out, i):
     scalar."""
     v = _applied_inputs(F, state, cmd, p, i)[2]
     dx, dy, dpx, dpy = observer_rates(v, cs[0, i], cs[1, i], meas[0, i], meas[1, i],
-                                      state[S_XHAT, i], state[S_YHAT, i], state[S_PHIX, i],
-                                      state[S_PHIY, i], p[P_K3, i], p[P_K4, i], p[P_GAMMA, i],
-                                      p[P_TSTAR, i])
+                                      state[S_XHAT, i], state[S_YHAT, i], that[0, i], that[1, i],
+                                      p[P_K3, i], p[P_K4, i], p[P_GAMMA, i])
     stale = (on(F, "stale") and p[P_STALE_START, i] >= 0.0
              and p[P_STALE_START, i] <= t < p[P_STALE_END, i])
     dpx = 0.0 if stale else dpx                   # stale-estimate fault: phi_hat, hence T_hat,
@@ -377,12 +383,13 @@ def _evasive_target_step(F, state, p, t, vx, vy, dt):
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
-def _closed_loop(F, state, meas, noise, cs, p, tables, runs, t, env, measure, evaluate, law, lp,
-                 cmd, out):
+def _closed_loop(F, state, meas, noise, cs, that, p, tables, runs, t, env, measure, evaluate, law,
+                 lp, cmd, out):
     """One RK4 stage of every row: cos psi, sin psi (``cs``, shared by the laws, the rates and
-    the step's record), the measurement (``measure``: state + the step's noise), the laws
-    (``evaluate``; else the held commands ``cmd``) and the rates into ``out`` (the observer's in
-    a loop of their own).
+    the step's record), with the observer the estimate T_hat (3.26) (``that``, shared by the
+    laws and the observer's rates), the measurement (``measure``: state + the step's noise),
+    the laws (``evaluate``; else the held commands ``cmd``) and the rates into ``out`` (the
+    observer's in a loop of their own).
 
     One loop over the rows per part, each reading a few arrays and writing one: LLVM
     vectorizes each (the laws' and the rates' too, for a law written as docs/laws.md says) with
@@ -392,10 +399,12 @@ def _closed_loop(F, state, meas, noise, cs, p, tables, runs, t, env, measure, ev
     n = state.shape[1]
     for i in range(n):
         cs[1, i], cs[0, i] = poly_sincos(state[S_PSI, i])
+    for i in range(n if on(F, "observer") else 0):
+        that[0, i], that[1, i] = _assumed_velocity(F, p, state, i)
     for i in range(n if measure else 0):
         _measure(state, noise, meas, i)
     for i in range(n if evaluate else 0):
-        _commands(F, state, meas, cs, p, tables, runs, t, law, lp, cmd, i)
+        _commands(F, state, meas, cs, that, p, tables, runs, t, law, lp, cmd, i)
     for i in range(n):
         _rates(F, state, meas, cs, cmd, p, t, env, out, i)
     for i in range(n):   # the target's T + W (frozen with a lost UAV): fewer streams a loop
@@ -403,7 +412,7 @@ def _closed_loop(F, state, meas, noise, cs, p, tables, runs, t, env, measure, ev
         out[S_TGTX, i] = env[E_TX, i] + env[E_WX, i] if flying else 0.0
         out[S_TGTY, i] = env[E_TY, i] + env[E_WY, i] if flying else 0.0
     for i in range(n if on(F, "observer") else 0):
-        _observer_row(F, state, meas, cs, cmd, p, t, out, i)
+        _observer_row(F, state, meas, cs, that, cmd, p, t, out, i)
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
@@ -654,12 +663,13 @@ def _draw_noise(F, p, t, noise):
         noise[1, i] = np.random.normal(0.0, sigma) if sigma > 0.0 else 0.0
 
 
-#: A block's scratch arrays (rows n): the RK4 slopes and stage state, what the laws see and
-#: command, the step's signals, the metrics' running values, the true T and W per row, which
-#: lanes still run (and a stopped lane's state), and the sensors' scratch. ``tmp`` starts as
-#: the state: its components outside ``active`` are never integrated.
-_Work = namedtuple("_Work", "k1 k2 k3 k4 tmp meas noise cs cmd sig prev_r tan_half0 half growth "
-                            "step_growth env alive stopped truth draw none")
+#: A block's scratch arrays (rows n): the RK4 slopes and stage state, what the laws see (``that``:
+#: the T of ``_assumed_velocity``) and command, the step's signals, the metrics' running values,
+#: the true T and W per row, which lanes still run (and a stopped lane's state), and the
+#: sensors' scratch. ``tmp`` starts as the state: its components outside ``active`` are never
+#: integrated.
+_Work = namedtuple("_Work", "k1 k2 k3 k4 tmp meas noise cs that cmd sig prev_r tan_half0 half "
+                            "growth step_growth env alive stopped truth draw none")
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -700,8 +710,8 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
     np.random.seed(seeds[b0])
     work = _Work(np.zeros_like(st), np.zeros_like(st), np.zeros_like(st), np.zeros_like(st),
                  st.copy(), np.empty((2, n)), np.zeros((2, n)), np.empty((2, n)),
-                 np.empty((C_COUNT, n)), np.zeros((R_COUNT, n)), np.empty(n), np.zeros(n),
-                 np.zeros(n), np.ones(n), np.empty(n), np.empty((E_COUNT, n)),
+                 np.empty((2, n)), np.empty((C_COUNT, n)), np.zeros((R_COUNT, n)), np.empty(n),
+                 np.zeros(n), np.zeros(n), np.ones(n), np.empty(n), np.empty((E_COUNT, n)),
                  np.ones(n, dtype=np.bool_), np.empty((S_COUNT, n)), np.empty(2), np.empty(2),
                  np.zeros((0, 2)))
     work.alive[kept:] = False                   # padded rows (lane_rows)
@@ -754,8 +764,8 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dist, work, active, sens
              windows, held, b0, dt, n_steps, record_every, rec, uavs, status, fail):
     """The step loop of a block (``_simulate_block``), without reference counting: every array
     it touches is allocated by the caller."""
-    (k1, k2, k3, k4, tmp, meas, noise, cs, cmd, sig, prev_r, tan_half0, half, growth, step_growth,
-     env, alive, stopped, truth, draw, none) = work
+    (k1, k2, k3, k4, tmp, meas, noise, cs, that, cmd, sig, prev_r, tan_half0, half, growth,
+     step_growth, env, alive, stopped, truth, draw, none) = work
     n = st.shape[1]
     for i in range(n):
         step_growth[i] = math.exp(p[P_DECAY_RATE, i] * dt)
@@ -799,8 +809,8 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dist, work, active, sens
             _draw_noise(F, p, t, noise)
             for i in range(n):
                 _measure(st, noise, meas, i)
-        _closed_loop(F, st, meas, noise, cs, p, tables, runs, t, env, False, sample, law, lp, cmd,
-                     k1)
+        _closed_loop(F, st, meas, noise, cs, that, p, tables, runs, t, env, False, sample, law, lp,
+                     cmd, k1)
         last = step == n_steps - 1
         _record(F, st, meas, cs, cmd, p, tables, runs, t, t + dt, env,
                 record_every > 0 or step == 0, last, half, sig)
@@ -828,7 +838,7 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dist, work, active, sens
         for s in range(3):      # stages 2-4: from st + h k_s at t + h (one inlined stage copy)
             h = dt if s == 2 else 0.5 * dt
             rk4_stage(st, slopes[s], h, tmp, active)
-            _closed_loop(F, tmp, meas, noise, cs, p, tables, runs, t + h, env, not hold,
+            _closed_loop(F, tmp, meas, noise, cs, that, p, tables, runs, t + h, env, not hold,
                          not hold, law, lp, cmd, slopes[s + 1])
         rk4_update(st, k1, k2, k3, k4, dt, active)
         if evasive:
