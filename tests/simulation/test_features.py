@@ -61,8 +61,7 @@ def test_lockstep_lanes_give_every_run_the_bits_it_has_alone():
                             "world.target_velocity": (5.0 + 0.3 * b, 1.0)}) for b in range(n)]
     poses = _ring(sc, n)
     poses[4, 0, 0] = np.nan
-    assert tk.lane_eligible(tk.batch_features(np.stack([tk.parameter_row(c) for c in configs]),
-                                              np.zeros((n, 0, tk.D_COUNT))).names, 1)
+    assert tk.lane_eligible(np.stack([tk.parameter_row(c) for c in configs]), 1)
     batch = tk.simulate_tracking(sc, poses=poses, configs=configs, record=False)
     rev = tk.simulate_tracking(sc, poses=poses[::-1], configs=configs[::-1], record=False)
     assert batch.status[4] == 1 and (batch.status == 1).sum() == 1
@@ -225,3 +224,63 @@ def test_leaving_out_the_running_stats_keeps_every_other_metric_bit_for_bit(sid,
     rows[:, tk.P_STATS] = 0.0
     kept = tk.simulate_tracking(sc, poses=poses, params=rows, record=False)
     assert np.array_equal(kept.metrics["min_distance_m"], on.metrics["min_distance_m"])
+
+
+def _lane_runs_equal_single_runs(sc, configs, poses, seeds):
+    params = np.stack([tk.parameter_row(c) for c in configs])
+    assert tk.lane_eligible(params, 1)
+    batch = tk.simulate_tracking(sc, poses=poses, configs=configs, seeds=seeds, record=False)
+    for b in range(len(configs)):
+        one = tk.simulate_tracking(sc, poses=poses[b:b + 1], configs=configs[b:b + 1],
+                                   seeds=seeds[b:b + 1], record=False)
+        for name, value in list(one.metrics.items()) + list(one.final.items()):
+            got = batch.metrics.get(name, batch.final.get(name))
+            assert np.array_equal(value[0], got[b], equal_nan=True), (b, name)
+    return batch
+
+
+def _noisy(b):
+    return {"noise.position_noise_std": 0.7 * (b % 3), "noise.velocity_uncertainty": 0.5 * (b % 4)}
+
+
+@pytest.mark.parametrize("sid, window, sensors, changes", [
+    ("ch3.s4", None, True, _noisy),                           # noise + dT + the observer
+    ("faults.ch3_noise_burst", "noise_burst", True, _noisy),  # a burst's gain, per row
+    ("faults.ch3_dropout", "dropout", True, _noisy),          # one window, noise in it
+    ("world.ch3_turbulence", None, False, _noisy),            # a Dryden series per run
+])
+def test_lanes_drawing_noise_give_every_run_the_bits_it_has_alone(sid, window, sensors, changes):
+    # GIVEN LANES + 3 runs of a scenario with random draws, each with its own seed, noise levels
+    # and velocity uncertainty: each lane draws from its run's stream, so each run must equal
+    # itself run alone (one stream, the path of Numba's np.random), bit for bit
+    moved = [f"faults.{window}.start=5.0", f"faults.{window}.end=9.0"] if window else []
+    sc = load_scenario(sid, ["duration=15.0", *moved])
+    sc = sc if sensors else sc.model_copy(update={"sensors": None})
+    n = tk.LANES + 3
+    configs = [replace(sc, changes(b)) for b in range(n)]
+    seeds = np.arange(n, dtype=np.int64) * 7919 + 3
+    poses = _ring(sc, n)
+    batch = _lane_runs_equal_single_runs(sc, configs, poses, seeds)
+    # and run 5 does draw: with another seed it flies another course
+    other = tk.simulate_tracking(sc, poses=poses[5:6], configs=configs[5:6], seeds=seeds[:1],
+                                 record=False)
+    assert other.final["x_r"][0, 0] != batch.final["x_r"][5, 0]
+
+
+@pytest.mark.parametrize("change, alike", [
+    ({"control.control_rate_hz": 20.0}, True),               # another hold
+    ({"faults.dropout": {"start": 0.3, "end": 0.4}}, True),  # another dropout window
+    ({"sensors": {"gnss_rate_hz": 5.0}}, False),             # a sensor state per run
+    ({"target": {"motion": "evasive", "velocity": [4.0, 0.0], "max_turn_rate": 0.1}}, False),
+    ({"faults.uav_loss": {"uav": 0, "time": 0.5}}, False),   # a UAV number per run
+])
+def test_a_batch_whose_runs_decide_a_step_apart_or_keep_a_run_state_is_not_laned(change, alike):
+    # A block takes its step's sampling decisions from its first run and keeps one sensor and
+    # target state: runs that differ there, or keep such a state, each run alone. Runs that all
+    # make the same other decision are laned when they keep no state of their own (``alike``).
+    sc = load_scenario("ch3.s1", ["duration=1.0"])
+    rows = np.stack([tk.parameter_row(sc), tk.parameter_row(replace(sc, change))])
+    assert tk.lane_eligible(rows[[0, 0]], 1)
+    assert not tk.lane_eligible(rows, 1)
+    assert tk.lane_eligible(rows[[1, 1]], 1) == alike
+    assert not tk.lane_eligible(rows[[0, 0]], 2)             # a run's rows are its UAVs

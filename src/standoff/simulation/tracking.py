@@ -28,8 +28,9 @@ simulation/features.py).
 Fixed-step RK4; the laws are evaluated at every RK4 stage (the continuous-time closed loop of
 the thesis's analysis) or, with ``hold_steps`` > 0, sampled every ``hold_steps`` steps and held
 (zero-order hold). Runs are independent (``prange`` over blocks of runs) and every random draw
-is made inside the run from its own seed, so a run does not depend on its batch. Single-UAV
-runs without random draws advance LANES at a time in lockstep (``lane_eligible``).
+is made inside the run from its own seed (simulation/streams.py), so a run does not depend on
+its batch. Single-UAV runs advance LANES at a time in lockstep, each lane drawing from its own
+stream, unless a part keeps a state per run (``lane_eligible``).
 
 Array layout (named indices below, never bare numbers):
 state (B, N, S_COUNT), params (B, P_COUNT), law parameter rows (B, K), tau tables (B, n_table),
@@ -61,6 +62,7 @@ from ..numerics import hypot, poly_sincos, wrap_to_pi
 from .features import Features, on
 from .result import Signal, SimulationResult, failure_records, late_start
 from .rk4 import all_finite, rk4_stage, rk4_update, run_seeds  # noqa: F401
+from .streams import new_streams, normal, seed_stream, uniform
 from ..models.target_motion import evasive_step
 from .target import target_velocity_change
 from .wind import wind_disturbance
@@ -623,24 +625,25 @@ def _sensor_buffers(n, rate_hz, latency_s, on):
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
-def _sense(p, state, t, gnss, track, windows, held, meas, truth, noise, none):
+def _sense(p, state, t, gnss, track, windows, held, meas, truth, noise, none, streams):
     """[sensors]: the laws' relative position = held GNSS fix of the UAV - held target track.
 
     The UAV's inertial position is x_r + x_t, the target's x_t (S_TGTX, S_TGTY); each channel
     is a `sample_and_hold` with its rate, latency and noise (draws seeded per run); target-track
     deliveries in the fault dropout window (`windows`) are lost. gnss, track: per channel the
     ring buffers (stamps (N, cap), values (N, cap, 2), counters (N, 2)); held (2, N, 2);
-    truth, noise (2,) scratch; none (0, 2), no dropout window.
+    truth, noise (2,) scratch; none (0, 2), no dropout window; the draws are the run's stream 0
+    (a block with sensors is one run).
     """
     for i in range(state.shape[1]):
         for c in range(2):
-            noise[c] = np.random.normal() if p[P_GNSS_NOISE, i] > 0.0 else 0.0
+            noise[c] = normal(streams, 0, 0.0, 1.0) if p[P_GNSS_NOISE, i] > 0.0 else 0.0
         truth[0] = state[S_X, i] + state[S_TGTX, i]
         truth[1] = state[S_Y, i] + state[S_TGTY, i]
         sample_and_hold(t, truth, noise, gnss[0][i], gnss[1][i], gnss[2][i], held[0, i],
                         p[P_GNSS_RATE, i], p[P_GNSS_LATENCY, i], p[P_GNSS_NOISE, i], none)
         for c in range(2):
-            noise[c] = np.random.normal() if p[P_TRACK_NOISE, i] > 0.0 else 0.0
+            noise[c] = normal(streams, 0, 0.0, 1.0) if p[P_TRACK_NOISE, i] > 0.0 else 0.0
         truth[0] = state[S_TGTX, i]
         truth[1] = state[S_TGTY, i]
         sample_and_hold(t, truth, noise, track[0][i], track[1][i], track[2][i], held[1, i],
@@ -650,26 +653,28 @@ def _sense(p, state, t, gnss, track, windows, held, meas, truth, noise, none):
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
-def _draw_noise(F, p, t, noise):
-    """Measurement noise of one step, seeded per run: N(0, sigma^2) per axis (burst: x gain)."""
+def _draw_noise(F, p, t, noise, streams, lanes):
+    """Measurement noise of one step, N(0, sigma^2) per axis (burst: x gain), from the run's
+    stream: row i's own with ``lanes``, else the block's run's (stream 0), row after row."""
     if not on(F, "noise"):
         return                  # sigma = 0 in every run: ``noise`` stays zero, nothing is drawn
-    sigma = p[P_POSITION_NOISE, 0]
-    start, end = p[P_NOISE_BURST_START, 0], p[P_NOISE_BURST_END, 0]
-    if start >= 0.0 and start <= t < end:
-        sigma *= p[P_NOISE_BURST_GAIN, 0]
     for i in range(noise.shape[1]):
-        noise[0, i] = np.random.normal(0.0, sigma) if sigma > 0.0 else 0.0
-        noise[1, i] = np.random.normal(0.0, sigma) if sigma > 0.0 else 0.0
+        k = i if lanes else 0
+        sigma = p[P_POSITION_NOISE, i]
+        start, end = p[P_NOISE_BURST_START, i], p[P_NOISE_BURST_END, i]
+        if start >= 0.0 and start <= t < end:
+            sigma *= p[P_NOISE_BURST_GAIN, i]
+        noise[0, i] = normal(streams, k, 0.0, sigma) if sigma > 0.0 else 0.0
+        noise[1, i] = normal(streams, k, 0.0, sigma) if sigma > 0.0 else 0.0
 
 
 #: A block's scratch arrays (rows n): the RK4 slopes and stage state, what the laws see (``that``:
 #: the T of ``_assumed_velocity``) and command, the step's signals, the metrics' running values,
-#: the true T and W per row, which lanes still run (and a stopped lane's state), and the
-#: sensors' scratch. ``tmp`` starts as the state: its components outside ``active`` are never
+#: the true T and W per row and the draws dT of T, which lanes still run (and a stopped lane's
+#: state), the random streams (simulation/streams.py) and the sensors' scratch. ``tmp`` starts as the state: its components outside ``active`` are never
 #: integrated.
 _Work = namedtuple("_Work", "k1 k2 k3 k4 tmp meas noise cs that cmd sig prev_r tan_half0 half "
-                            "growth step_growth env alive stopped truth draw none")
+                            "growth step_growth env du alive stopped streams truth draw none")
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -681,8 +686,10 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
     failure (t, UAV) of its runs.
 
     F: the ``Features`` of the batch (simulation/features.py); a part it leaves out is not
-    compiled in. The world's changes (dists), the random draws and the step's sampling decisions
-    are those of run b0: a lane block has none of them (``lane_eligible``).
+    compiled in. Each run draws from its own stream, seeded with its seed (one a block of one
+    run, one a lane); the step's sampling decisions (hold, dropout) and the sensors' and an
+    evasive target's state are run b0's: a lane block has the same decisions in every run and
+    none of the rest (``lane_eligible``).
 
     dists[b]: (n_steps + 1, D_COUNT) per step the wind's change dW (simulation/wind.py) and the
     target velocity's change dV (simulation/target.py) [m/s], or (0, D_COUNT) for a constant
@@ -707,13 +714,16 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
             lp[i, c] = law_params[b, c]
         for c in range(M_COUNT):
             m[c, i] = metrics[b, u, c]
-    np.random.seed(seeds[b0])
+    draws = on(F, "noise") or on(F, "uncertainty") or on(F, "sensors")
+    streams = new_streams((n if lanes else 1) if draws else 0)
+    for k in range(streams[1].shape[0]):
+        seed_stream(streams, k, seeds[runs[k]])
     work = _Work(np.zeros_like(st), np.zeros_like(st), np.zeros_like(st), np.zeros_like(st),
                  st.copy(), np.empty((2, n)), np.zeros((2, n)), np.empty((2, n)),
                  np.empty((2, n)), np.empty((C_COUNT, n)), np.zeros((R_COUNT, n)), np.empty(n),
                  np.zeros(n), np.zeros(n), np.ones(n), np.empty(n), np.empty((E_COUNT, n)),
-                 np.ones(n, dtype=np.bool_), np.empty((S_COUNT, n)), np.empty(2), np.empty(2),
-                 np.zeros((0, 2)))
+                 np.zeros((2, n)), np.ones(n, dtype=np.bool_), np.empty((S_COUNT, n)), streams,
+                 np.empty(2), np.empty(2), np.zeros((0, 2)))
     work.alive[kept:] = False                   # padded rows (lane_rows)
     # State components with non-zero rates in some row: the lag, roll, airspeed and observer
     # components only when on (a component with zero rates integrates to itself).
@@ -749,7 +759,7 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
         held[1, i, 0], held[1, i, 1] = st[S_TGTX, i], st[S_TGTY, i]
         held[0, i, 0] = st[S_X, i] + held[1, i, 0]
         held[0, i, 1] = st[S_Y, i] + held[1, i, 1]
-    _advance(law, F, lanes, st, p, lp, m, runs, tables, dists[b0], work, active, sensors, gnss,
+    _advance(law, F, lanes, st, p, lp, m, runs, tables, dists, work, active, sensors, gnss,
              track, windows, held, b0, dt, n_steps, record_every, rec, uavs, status, fail)
     _decay_ratio(F, work.tan_half0, m)
     for i in range(kept):
@@ -760,43 +770,43 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
-def _advance(law, F, lanes, st, p, lp, m, runs, tables, dist, work, active, sensors, gnss, track,
+def _advance(law, F, lanes, st, p, lp, m, runs, tables, dists, work, active, sensors, gnss, track,
              windows, held, b0, dt, n_steps, record_every, rec, uavs, status, fail):
     """The step loop of a block (``_simulate_block``), without reference counting: every array
     it touches is allocated by the caller."""
     (k1, k2, k3, k4, tmp, meas, noise, cs, that, cmd, sig, prev_r, tan_half0, half, growth,
-     step_growth, env, alive, stopped, truth, draw, none) = work
+     step_growth, env, du, alive, stopped, streams, truth, draw, none) = work
     n = st.shape[1]
     for i in range(n):
         step_growth[i] = math.exp(p[P_DECAY_RATE, i] * dt)
-    dtx = 0.0
-    dty = 0.0
     evasive = on(F, "evasive") and p[P_EVASIVE_RATE, 0] > 0.0   # the target flees the nearest UAV
     evx, evy = p[P_EVASIVE_VX, 0], p[P_EVASIVE_VY, 0]
     nvx, nvy = evx, evy
     hold_steps = int(p[P_HOLD_STEPS, 0]) if on(F, "hold") else 0
-    unc_steps = max(int(p[P_UNCERTAINTY_STEPS, 0]), 1)
     varying = on(F, "uncertainty") or on(F, "world") or on(F, "evasive")   # T, W change per step
     late = late_start(n_steps)
     i_rec = 0
     slopes = (k1, k2, k3, k4)
     for step in range(n_steps + 1):
         t = step * dt
-        if on(F, "uncertainty") and p[P_VELOCITY_UNCERTAINTY, 0] > 0.0 and step % unc_steps == 0:
-            a = p[P_VELOCITY_UNCERTAINTY, 0]
-            dtx = np.random.uniform(-a, a)
-            dty = np.random.uniform(-a, a)
+        for k in range(streams[1].shape[0] if on(F, "uncertainty") else 0):   # k: a run's stream
+            a = p[P_VELOCITY_UNCERTAINTY, k]
+            if a > 0.0 and step % max(int(p[P_UNCERTAINTY_STEPS, k]), 1) == 0:
+                du[0, k] = uniform(streams, k, -a, a)
+                du[1, k] = uniform(streams, k, -a, a)
         if evasive:
             mvx, mvy, nvx, nvy = _evasive_target_step(F, st, p, t, evx, evy, dt)
         for i in range(n if varying or step == 0 else 0):   # else constant over the run
-            env[E_TX, i] = p[P_TX, i] + dtx
-            env[E_TY, i] = p[P_TY, i] + dty
+            k = i if lanes else 0                 # the run's stream (its draws dT)
+            env[E_TX, i] = p[P_TX, i] + du[0, k]
+            env[E_TY, i] = p[P_TY, i] + du[1, k]
             env[E_WX, i], env[E_WY, i] = p[P_WIND_X, i], p[P_WIND_Y, i]
-            if on(F, "world") and dist.shape[0] > 0:
-                env[E_TX, i] += dist[step, D_TARGET_X] - dist[step, D_WIND_X]
-                env[E_TY, i] += dist[step, D_TARGET_Y] - dist[step, D_WIND_Y]
-                env[E_WX, i] += dist[step, D_WIND_X]
-                env[E_WY, i] += dist[step, D_WIND_Y]
+            if on(F, "world") and dists.shape[1] > 0:
+                b = runs[i]
+                env[E_TX, i] += dists[b, step, D_TARGET_X] - dists[b, step, D_WIND_X]
+                env[E_TY, i] += dists[b, step, D_TARGET_Y] - dists[b, step, D_WIND_Y]
+                env[E_WX, i] += dists[b, step, D_WIND_X]
+                env[E_WY, i] += dists[b, step, D_WIND_Y]
             if evasive:   # its mean velocity over the step
                 env[E_TX, i] += mvx - (p[P_TX, i] + p[P_WIND_X, i])
                 env[E_TY, i] += mvy - (p[P_TY, i] + p[P_WIND_Y, i])
@@ -804,9 +814,9 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dist, work, active, sens
         dropped = (on(F, "dropout") and p[P_DROPOUT_START, 0] >= 0.0
                    and p[P_DROPOUT_START, 0] <= t < p[P_DROPOUT_END, 0])
         if sensors:
-            _sense(p, st, t, gnss, track, windows, held, meas, truth, draw, none)
+            _sense(p, st, t, gnss, track, windows, held, meas, truth, draw, none, streams)
         elif sample and not dropped:
-            _draw_noise(F, p, t, noise)
+            _draw_noise(F, p, t, noise, streams, lanes)
             for i in range(n):
                 _measure(st, noise, meas, i)
         _closed_loop(F, st, meas, noise, cs, that, p, tables, runs, t, env, False, sample, law, lp,
@@ -1104,12 +1114,21 @@ def compiled_features(used):
     return ALL_PARTS if os.environ.get("STANDOFF_COMPILE_ALL_PARTS") == "1" else used
 
 
-def lane_eligible(names, n_uavs):
-    """True when runs of a batch can advance in lockstep, about LANES a block: one UAV per run (a
-    run's rows are its UAVs otherwise), no random draws inside the kernel and no per-run decision
-    of a step (noise, uncertainty, faults, hold: the noise group) and no per-run world series
-    (the world group)."""
-    return n_uavs == 1 and not set(names) & set(_NOISE_PARTS + _WORLD_PARTS)
+#: Parameters of the step's sampling decisions, which a block takes from its first run.
+_BLOCK_DECISIONS = (P_HOLD_STEPS, P_DROPOUT_START, P_DROPOUT_END)
+
+
+def lane_eligible(params, n_uavs):
+    """True when the runs of a batch (``params`` (B, P_COUNT)) can advance in lockstep, about
+    LANES a block: one UAV per run (a run's rows are its UAVs otherwise); no run with [sensors],
+    an evasive target or a UAV loss (a state or a UAV number per run, not per row); and the
+    same sampling decisions of a step (hold, dropout window) in every run. Noise, velocity
+    uncertainty and a varying world are per row: each lane draws from its run's own stream
+    and reads its run's series."""
+    p = params
+    per_run = (p[:, P_SENSORS] > 0.0) | (p[:, P_EVASIVE_RATE] > 0.0) | (p[:, P_LOSS_UAV] >= 0.0)
+    same = all(np.all(p[:, c] == p[0, c]) for c in _BLOCK_DECISIONS)
+    return n_uavs == 1 and same and not per_run.any()
 
 
 def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, configs=None,
@@ -1184,7 +1203,7 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, 
     status = np.zeros(n_runs, dtype=np.int64)
     fail = np.full((n_runs, 2), np.nan)
     features = batch_features(params, dists)
-    lanes = lane_eligible(features.names, n_uav)
+    lanes = lane_eligible(params, n_uav)
     blocks = lane_blocks(n_runs, nb.get_num_threads()) if lanes else n_runs
     simulate_tracking_batch(law, compiled_features(features), lanes, blocks, state, params,
                             np.ascontiguousarray(law_params), tables, dists,
