@@ -243,11 +243,17 @@ def _noisy(b):
     return {"noise.position_noise_std": 0.7 * (b % 3), "noise.velocity_uncertainty": 0.5 * (b % 4)}
 
 
+def _sensed(b):
+    return {"sensors.target_noise_std": 1.0 + b % 3, "sensors.gnss_noise_std": 0.5 * (b % 2),
+            "sensors.target_latency_s": 0.1 * (b % 4), "noise.velocity_uncertainty": 0.5 * (b % 4)}
+
+
 @pytest.mark.parametrize("sid, window, sensors, changes", [
     ("ch3.s4", None, True, _noisy),                           # noise + dT + the observer
     ("faults.ch3_noise_burst", "noise_burst", True, _noisy),  # a burst's gain, per row
     ("faults.ch3_dropout", "dropout", True, _noisy),          # one window, noise in it
-    ("world.ch3_turbulence", None, False, _noisy),            # a Dryden series per run
+    ("world.ch3_turbulence", None, True, _sensed),  # a Dryden series and sensor buffers per run
+    ("world.ch3_turbulence", None, False, _noisy),            # the series alone
 ])
 def test_lanes_drawing_noise_give_every_run_the_bits_it_has_alone(sid, window, sensors, changes):
     # GIVEN LANES + 3 runs of a scenario with random draws, each with its own seed, noise levels
@@ -270,7 +276,7 @@ def test_lanes_drawing_noise_give_every_run_the_bits_it_has_alone(sid, window, s
 @pytest.mark.parametrize("change, alike", [
     ({"control.control_rate_hz": 20.0}, True),               # another hold
     ({"faults.dropout": {"start": 0.3, "end": 0.4}}, True),  # another dropout window
-    ({"sensors": {"gnss_rate_hz": 5.0}}, False),             # a sensor state per run
+    ({"sensors": {"gnss_rate_hz": 5.0}}, True),              # sensors on in one run
     ({"target": {"motion": "evasive", "velocity": [4.0, 0.0], "max_turn_rate": 0.1}}, False),
     ({"faults.uav_loss": {"uav": 0, "time": 0.5}}, False),   # a UAV number per run
 ])

@@ -30,7 +30,7 @@ the thesis's analysis) or, with ``hold_steps`` > 0, sampled every ``hold_steps``
 (zero-order hold). Runs are independent (``prange`` over blocks of runs) and every random draw
 is made inside the run from its own seed (simulation/streams.py), so a run does not depend on
 its batch. Single-UAV runs advance LANES at a time in lockstep, each lane drawing from its own
-stream, unless a part keeps a state per run (``lane_eligible``).
+stream, unless a part keeps a state per run or the runs decide a step apart (``lane_eligible``).
 
 Array layout (named indices below, never bare numbers):
 state (B, N, S_COUNT), params (B, P_COUNT), law parameter rows (B, K), tau tables (B, n_table),
@@ -618,32 +618,38 @@ def _count_crossings(F, prev_r, sig, p, alive, m):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _sensor_buffers(n, rate_hz, latency_s, on):
-    """Ring buffers of one sensor channel for N UAVs (models/sensors.py); minimal when off."""
-    cap = sensor_capacity(rate_hz, latency_s) if on else 1
+def _sensor_buffers(p, rate, latency, on):
+    """Ring buffers of one sensor channel for the block's rows (models/sensors.py), each as long
+    as the longest any row needs (rows p[rate], p[latency] its rate [Hz] and latency [s]);
+    minimal when off."""
+    n = p.shape[1]
+    cap = 1
+    for i in range(n if on else 0):
+        cap = max(cap, sensor_capacity(p[rate, i], p[latency, i]))
     return np.full((n, cap), np.nan), np.zeros((n, cap, 2)), np.zeros((n, 2), dtype=np.int64)
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
-def _sense(p, state, t, gnss, track, windows, held, meas, truth, noise, none, streams):
+def _sense(p, state, t, gnss, track, windows, held, meas, truth, noise, none, streams, lanes):
     """[sensors]: the laws' relative position = held GNSS fix of the UAV - held target track.
 
     The UAV's inertial position is x_r + x_t, the target's x_t (S_TGTX, S_TGTY); each channel
     is a `sample_and_hold` with its rate, latency and noise (draws seeded per run); target-track
     deliveries in the fault dropout window (`windows`) are lost. gnss, track: per channel the
     ring buffers (stamps (N, cap), values (N, cap, 2), counters (N, 2)); held (2, N, 2);
-    truth, noise (2,) scratch; none (0, 2), no dropout window; the draws are the run's stream 0
-    (a block with sensors is one run).
+    truth, noise (2,) scratch; none (0, 2), no dropout window; the draws are the run's stream:
+    row i's own with ``lanes``, else the block's run's (stream 0), row after row.
     """
     for i in range(state.shape[1]):
+        k = i if lanes else 0
         for c in range(2):
-            noise[c] = normal(streams, 0, 0.0, 1.0) if p[P_GNSS_NOISE, i] > 0.0 else 0.0
+            noise[c] = normal(streams, k, 0.0, 1.0) if p[P_GNSS_NOISE, i] > 0.0 else 0.0
         truth[0] = state[S_X, i] + state[S_TGTX, i]
         truth[1] = state[S_Y, i] + state[S_TGTY, i]
         sample_and_hold(t, truth, noise, gnss[0][i], gnss[1][i], gnss[2][i], held[0, i],
                         p[P_GNSS_RATE, i], p[P_GNSS_LATENCY, i], p[P_GNSS_NOISE, i], none)
         for c in range(2):
-            noise[c] = normal(streams, 0, 0.0, 1.0) if p[P_TRACK_NOISE, i] > 0.0 else 0.0
+            noise[c] = normal(streams, k, 0.0, 1.0) if p[P_TRACK_NOISE, i] > 0.0 else 0.0
         truth[0] = state[S_TGTX, i]
         truth[1] = state[S_TGTY, i]
         sample_and_hold(t, truth, noise, track[0][i], track[1][i], track[2][i], held[1, i],
@@ -687,9 +693,9 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
 
     F: the ``Features`` of the batch (simulation/features.py); a part it leaves out is not
     compiled in. Each run draws from its own stream, seeded with its seed (one a block of one
-    run, one a lane); the step's sampling decisions (hold, dropout) and the sensors' and an
+    run, one a lane); the step's decisions (hold, dropout, whether [sensors] are on) and an
     evasive target's state are run b0's: a lane block has the same decisions in every run and
-    none of the rest (``lane_eligible``).
+    no evasive target (``lane_eligible``).
 
     dists[b]: (n_steps + 1, D_COUNT) per step the wind's change dW (simulation/wind.py) and the
     target velocity's change dV (simulation/target.py) [m/s], or (0, D_COUNT) for a constant
@@ -747,10 +753,10 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
         n_on += 1
     if observer:
         active[n_on:n_on + 4] = (S_XHAT, S_YHAT, S_PHIX, S_PHIY)
-    # what follows is per run: run b0's (a lane block has none of it)
+    # the block's decisions: run b0's (the same in every run of a lane block)
     sensors = on(F, "sensors") and p[P_SENSORS, 0] > 0.0
-    gnss = _sensor_buffers(n, p[P_GNSS_RATE, 0], p[P_GNSS_LATENCY, 0], sensors)
-    track = _sensor_buffers(n, p[P_TRACK_RATE, 0], p[P_TRACK_LATENCY, 0], sensors)
+    gnss = _sensor_buffers(p, P_GNSS_RATE, P_GNSS_LATENCY, sensors)
+    track = _sensor_buffers(p, P_TRACK_RATE, P_TRACK_LATENCY, sensors)
     windows = np.empty((1 if p[P_DROPOUT_START, 0] >= 0.0 else 0, 2))
     if windows.shape[0] > 0:
         windows[0, 0], windows[0, 1] = p[P_DROPOUT_START, 0], p[P_DROPOUT_END, 0]
@@ -814,7 +820,7 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dists, work, active, sen
         dropped = (on(F, "dropout") and p[P_DROPOUT_START, 0] >= 0.0
                    and p[P_DROPOUT_START, 0] <= t < p[P_DROPOUT_END, 0])
         if sensors:
-            _sense(p, st, t, gnss, track, windows, held, meas, truth, draw, none, streams)
+            _sense(p, st, t, gnss, track, windows, held, meas, truth, draw, none, streams, lanes)
         elif sample and not dropped:
             _draw_noise(F, p, t, noise, streams, lanes)
             for i in range(n):
@@ -1114,19 +1120,19 @@ def compiled_features(used):
     return ALL_PARTS if os.environ.get("STANDOFF_COMPILE_ALL_PARTS") == "1" else used
 
 
-#: Parameters of the step's sampling decisions, which a block takes from its first run.
-_BLOCK_DECISIONS = (P_HOLD_STEPS, P_DROPOUT_START, P_DROPOUT_END)
+#: Parameters of a step's decisions, which a block takes from its first run.
+_BLOCK_DECISIONS = (P_HOLD_STEPS, P_DROPOUT_START, P_DROPOUT_END, P_SENSORS)
 
 
 def lane_eligible(params, n_uavs):
     """True when the runs of a batch (``params`` (B, P_COUNT)) can advance in lockstep, about
-    LANES a block: one UAV per run (a run's rows are its UAVs otherwise); no run with [sensors],
-    an evasive target or a UAV loss (a state or a UAV number per run, not per row); and the
-    same sampling decisions of a step (hold, dropout window) in every run. Noise, velocity
-    uncertainty and a varying world are per row: each lane draws from its run's own stream
-    and reads its run's series."""
+    LANES a block: one UAV per run (a run's rows are its UAVs otherwise); no run with an evasive
+    target or a UAV loss (a state or a UAV number per run, not per row); and the same decisions
+    of a step (hold, dropout window, [sensors] on or off) in every run. Noise, velocity
+    uncertainty, the sensors' buffers and a varying world are per row: each lane draws from its
+    run's own stream and reads its run's series."""
     p = params
-    per_run = (p[:, P_SENSORS] > 0.0) | (p[:, P_EVASIVE_RATE] > 0.0) | (p[:, P_LOSS_UAV] >= 0.0)
+    per_run = (p[:, P_EVASIVE_RATE] > 0.0) | (p[:, P_LOSS_UAV] >= 0.0)
     same = all(np.all(p[:, c] == p[0, c]) for c in _BLOCK_DECISIONS)
     return n_uavs == 1 and same and not per_run.any()
 
