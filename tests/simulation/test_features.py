@@ -248,12 +248,17 @@ def _sensed(b):
             "sensors.target_latency_s": 0.1 * (b % 4), "noise.velocity_uncertainty": 0.5 * (b % 4)}
 
 
+def _fleeing(b):
+    return {**_noisy(b), "target.max_turn_rate": 0.05 + 0.02 * (b % 5)}
+
+
 @pytest.mark.parametrize("sid, window, sensors, changes", [
     ("ch3.s4", None, True, _noisy),                           # noise + dT + the observer
     ("faults.ch3_noise_burst", "noise_burst", True, _noisy),  # a burst's gain, per row
     ("faults.ch3_dropout", "dropout", True, _noisy),          # one window, noise in it
     ("world.ch3_turbulence", None, True, _sensed),  # a Dryden series and sensor buffers per run
     ("world.ch3_turbulence", None, False, _noisy),            # the series alone
+    ("world.ch3_evasive", None, True, _fleeing),              # a target a lane, its own rate
 ])
 def test_lanes_drawing_noise_give_every_run_the_bits_it_has_alone(sid, window, sensors, changes):
     # GIVEN LANES + 3 runs of a scenario with random draws, each with its own seed, noise levels
@@ -277,13 +282,14 @@ def test_lanes_drawing_noise_give_every_run_the_bits_it_has_alone(sid, window, s
     ({"control.control_rate_hz": 20.0}, True),               # another hold
     ({"faults.dropout": {"start": 0.3, "end": 0.4}}, True),  # another dropout window
     ({"sensors": {"gnss_rate_hz": 5.0}}, True),              # sensors on in one run
-    ({"target": {"motion": "evasive", "velocity": [4.0, 0.0], "max_turn_rate": 0.1}}, False),
+    ({"target": {"motion": "evasive", "velocity": [4.0, 0.0], "max_turn_rate": 0.1}}, True),
     ({"faults.uav_loss": {"uav": 0, "time": 0.5}}, False),   # a UAV number per run
 ])
 def test_a_batch_whose_runs_decide_a_step_apart_or_keep_a_run_state_is_not_laned(change, alike):
-    # A block takes its step's sampling decisions from its first run and keeps one sensor and
-    # target state: runs that differ there, or keep such a state, each run alone. Runs that all
-    # make the same other decision are laned when they keep no state of their own (``alike``).
+    # A block takes its step's decisions (hold, dropout, sensors and an evasive target on or
+    # off) from its first run, and a UAV loss is a UAV number per run: runs that differ there
+    # each run alone. Runs that all make the same other decision are laned (``alike``) unless
+    # the decision is a loss.
     sc = load_scenario("ch3.s1", ["duration=1.0"])
     rows = np.stack([tk.parameter_row(sc), tk.parameter_row(replace(sc, change))])
     assert tk.lane_eligible(rows[[0, 0]], 1)

@@ -157,6 +157,11 @@ C_COUNT = 2
 E_TX, E_TY, E_WX, E_WY = 0, 1, 2, 3
 E_COUNT = 4
 
+# --- an evasive target's inertial velocity, per row [m/s]: at the step, its mean over the step
+# (displacement / dt), after the step --------------------------------------------------------------
+V_X, V_Y, V_MEAN_X, V_MEAN_Y, V_NEXT_X, V_NEXT_Y = range(6)
+V_COUNT = 6
+
 # --- per-step changes of the world (wind, target velocity), per run --------------------------
 D_WIND_X, D_WIND_Y, D_TARGET_X, D_TARGET_Y = 0, 1, 2, 3
 D_COUNT = 4
@@ -367,21 +372,25 @@ def _observer_row(F, state, meas, cs, that, cmd, p, t, out, i):
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
-def _evasive_target_step(F, state, p, t, vx, vy, dt):
-    """One exact `evasive_step` of the target away from the nearest flying UAV at t.
-
-    Returns (mean v_x, mean v_y) over the step (displacement / dt) and the velocity after it
-    [m/s]. The target's inertial position is the state's (x_t, y_t), a UAV's is x_r + x_t.
+def _evasive_target_step(F, state, p, t, v, dt, r0, r1):
+    """One exact `evasive_step`, at t, of the target of rows r0 .. r1 - 1 (one run's UAVs) away
+    from the nearest of them that flies: its velocity v[V_X, r0], v[V_Y, r0] [m/s]; into
+    v[V_MEAN_*] and v[V_NEXT_*] of those rows its mean velocity over the step (displacement /
+    dt) and its velocity after it. The target's inertial position is the state's (x_t, y_t), a
+    UAV's is x_r + x_t.
     """
-    x, y = state[S_TGTX, 0], state[S_TGTY, 0]
+    x, y = state[S_TGTX, r0], state[S_TGTY, r0]
     best, ux, uy = math.inf, x, y
-    for i in range(state.shape[1]):
+    for i in range(r0, r1):
         if _uav_active(F, p, i, t):
             d = math.hypot(state[S_X, i], state[S_Y, i])
             if d < best:
                 best, ux, uy = d, state[S_X, i] + x, state[S_Y, i] + y
-    nx, ny, nvx, nvy = evasive_step(x, y, vx, vy, ux, uy, p[P_EVASIVE_RATE, 0], dt)
-    return (nx - x) / dt, (ny - y) / dt, nvx, nvy
+    nx, ny, nvx, nvy = evasive_step(x, y, v[V_X, r0], v[V_Y, r0], ux, uy, p[P_EVASIVE_RATE, r0],
+                                    dt)
+    for i in range(r0, r1):
+        v[V_MEAN_X, i], v[V_MEAN_Y, i] = (nx - x) / dt, (ny - y) / dt
+        v[V_NEXT_X, i], v[V_NEXT_Y, i] = nvx, nvy
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
@@ -676,11 +685,12 @@ def _draw_noise(F, p, t, noise, streams, lanes):
 
 #: A block's scratch arrays (rows n): the RK4 slopes and stage state, what the laws see (``that``:
 #: the T of ``_assumed_velocity``) and command, the step's signals, the metrics' running values,
-#: the true T and W per row and the draws dT of T, which lanes still run (and a stopped lane's
-#: state), the random streams (simulation/streams.py) and the sensors' scratch. ``tmp`` starts as the state: its components outside ``active`` are never
+#: the true T and W per row, the draws dT of T and an evasive target's velocity, which lanes
+#: still run (and a stopped lane's state), the random streams (simulation/streams.py) and the
+#: sensors' scratch. ``tmp`` starts as the state: its components outside ``active`` are never
 #: integrated.
 _Work = namedtuple("_Work", "k1 k2 k3 k4 tmp meas noise cs that cmd sig prev_r tan_half0 half "
-                            "growth step_growth env du alive stopped streams truth draw none")
+                            "growth step_growth env du vt alive stopped streams truth draw none")
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -693,9 +703,9 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
 
     F: the ``Features`` of the batch (simulation/features.py); a part it leaves out is not
     compiled in. Each run draws from its own stream, seeded with its seed (one a block of one
-    run, one a lane); the step's decisions (hold, dropout, whether [sensors] are on) and an
-    evasive target's state are run b0's: a lane block has the same decisions in every run and
-    no evasive target (``lane_eligible``).
+    run, one a lane); the step's decisions (hold, dropout, whether [sensors] and an evasive
+    target are on) are run b0's: a lane block has the same decisions in every run
+    (``lane_eligible``). An evasive target flees the nearest UAV of its run.
 
     dists[b]: (n_steps + 1, D_COUNT) per step the wind's change dW (simulation/wind.py) and the
     target velocity's change dV (simulation/target.py) [m/s], or (0, D_COUNT) for a constant
@@ -728,7 +738,8 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
                  st.copy(), np.empty((2, n)), np.zeros((2, n)), np.empty((2, n)),
                  np.empty((2, n)), np.empty((C_COUNT, n)), np.zeros((R_COUNT, n)), np.empty(n),
                  np.zeros(n), np.zeros(n), np.ones(n), np.empty(n), np.empty((E_COUNT, n)),
-                 np.zeros((2, n)), np.ones(n, dtype=np.bool_), np.empty((S_COUNT, n)), streams,
+                 np.zeros((2, n)), np.empty((V_COUNT, n)), np.ones(n, dtype=np.bool_),
+                 np.empty((S_COUNT, n)), streams,
                  np.empty(2), np.empty(2), np.zeros((0, 2)))
     work.alive[kept:] = False                   # padded rows (lane_rows)
     # State components with non-zero rates in some row: the lag, roll, airspeed and observer
@@ -781,13 +792,13 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dists, work, active, sen
     """The step loop of a block (``_simulate_block``), without reference counting: every array
     it touches is allocated by the caller."""
     (k1, k2, k3, k4, tmp, meas, noise, cs, that, cmd, sig, prev_r, tan_half0, half, growth,
-     step_growth, env, du, alive, stopped, streams, truth, draw, none) = work
+     step_growth, env, du, vt, alive, stopped, streams, truth, draw, none) = work
     n = st.shape[1]
     for i in range(n):
         step_growth[i] = math.exp(p[P_DECAY_RATE, i] * dt)
     evasive = on(F, "evasive") and p[P_EVASIVE_RATE, 0] > 0.0   # the target flees the nearest UAV
-    evx, evy = p[P_EVASIVE_VX, 0], p[P_EVASIVE_VY, 0]
-    nvx, nvy = evx, evy
+    for i in range(n):
+        vt[V_X, i], vt[V_Y, i] = p[P_EVASIVE_VX, i], p[P_EVASIVE_VY, i]
     hold_steps = int(p[P_HOLD_STEPS, 0]) if on(F, "hold") else 0
     varying = on(F, "uncertainty") or on(F, "world") or on(F, "evasive")   # T, W change per step
     late = late_start(n_steps)
@@ -800,8 +811,10 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dists, work, active, sen
             if a > 0.0 and step % max(int(p[P_UNCERTAINTY_STEPS, k]), 1) == 0:
                 du[0, k] = uniform(streams, k, -a, a)
                 du[1, k] = uniform(streams, k, -a, a)
-        if evasive:
-            mvx, mvy, nvx, nvy = _evasive_target_step(F, st, p, t, evx, evy, dt)
+        for i in range(n if evasive and lanes else 0):      # a target a lane
+            _evasive_target_step(F, st, p, t, vt, dt, i, i + 1)
+        if evasive and not lanes:                           # one run's target
+            _evasive_target_step(F, st, p, t, vt, dt, 0, n)
         for i in range(n if varying or step == 0 else 0):   # else constant over the run
             k = i if lanes else 0                 # the run's stream (its draws dT)
             env[E_TX, i] = p[P_TX, i] + du[0, k]
@@ -814,8 +827,8 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dists, work, active, sen
                 env[E_WX, i] += dists[b, step, D_WIND_X]
                 env[E_WY, i] += dists[b, step, D_WIND_Y]
             if evasive:   # its mean velocity over the step
-                env[E_TX, i] += mvx - (p[P_TX, i] + p[P_WIND_X, i])
-                env[E_TY, i] += mvy - (p[P_TY, i] + p[P_WIND_Y, i])
+                env[E_TX, i] += vt[V_MEAN_X, i] - (p[P_TX, i] + p[P_WIND_X, i])
+                env[E_TY, i] += vt[V_MEAN_Y, i] - (p[P_TY, i] + p[P_WIND_Y, i])
         sample = hold_steps == 0 or step % hold_steps == 0
         dropped = (on(F, "dropout") and p[P_DROPOUT_START, 0] >= 0.0
                    and p[P_DROPOUT_START, 0] <= t < p[P_DROPOUT_END, 0])
@@ -857,8 +870,8 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dists, work, active, sen
             _closed_loop(F, tmp, meas, noise, cs, that, p, tables, runs, t + h, env, not hold,
                          not hold, law, lp, cmd, slopes[s + 1])
         rk4_update(st, k1, k2, k3, k4, dt, active)
-        if evasive:
-            evx, evy = nvx, nvy
+        for i in range(n if evasive else 0):
+            vt[V_X, i], vt[V_Y, i] = vt[V_NEXT_X, i], vt[V_NEXT_Y, i]
         if all_finite(st, active):
             continue
         for i in range(n):
@@ -1126,15 +1139,16 @@ _BLOCK_DECISIONS = (P_HOLD_STEPS, P_DROPOUT_START, P_DROPOUT_END, P_SENSORS)
 
 def lane_eligible(params, n_uavs):
     """True when the runs of a batch (``params`` (B, P_COUNT)) can advance in lockstep, about
-    LANES a block: one UAV per run (a run's rows are its UAVs otherwise); no run with an evasive
-    target or a UAV loss (a state or a UAV number per run, not per row); and the same decisions
-    of a step (hold, dropout window, [sensors] on or off) in every run. Noise, velocity
-    uncertainty, the sensors' buffers and a varying world are per row: each lane draws from its
-    run's own stream and reads its run's series."""
+    LANES a block: one UAV per run (a run's rows are its UAVs otherwise); no run with a UAV loss
+    (a UAV number per run, not per row); and the same decisions of a step (hold, dropout window,
+    [sensors] on or off, an evasive target or not) in every run. Noise, velocity uncertainty,
+    the sensors' buffers, an evasive target's velocity and a varying world are per row: each
+    lane draws from its run's own stream and reads its run's series."""
     p = params
-    per_run = (p[:, P_EVASIVE_RATE] > 0.0) | (p[:, P_LOSS_UAV] >= 0.0)
+    evasive = p[:, P_EVASIVE_RATE] > 0.0
     same = all(np.all(p[:, c] == p[0, c]) for c in _BLOCK_DECISIONS)
-    return n_uavs == 1 and same and not per_run.any()
+    return n_uavs == 1 and same and np.all(evasive == evasive[0]) and not np.any(
+        p[:, P_LOSS_UAV] >= 0.0)
 
 
 def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, configs=None,
