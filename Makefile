@@ -15,22 +15,14 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 # The suite compiles every optional part of the tracking engine in, one compilation per law
-# (tests/conftest.py). warm compiles the seeking simulator and the tracking one for every
-# registered law that way, in two chains side by side, before two test workers would both
-# compile the same one (each took ~65 s, twice, for four laws on a Zen 1 VM).
+# (tests/conftest.py). warm compiles the two simulators that way, side by side, before two test
+# workers would both compile the same one.
 warm test fuzz: export STANDOFF_COMPILE_ALL_PARTS = 1
 warm: $(STAMP)
-	laws="$$($(PY) -c 'from standoff.control.registry import HEADING_LAWS; print(*HEADING_LAWS)')"; \
-	compile() { $(VENV)/bin/standoff run "$$1" --set duration=0.1 $${2:+--set control.heading_law=$$2} \
-	            --no-plots --force --out "$(VENV)/warm/$$1-$$2" >/dev/null; }; \
-	first=""; second=""; i=0; \
-	for law in $$laws; do \
-	  if [ $$((i % 2)) -eq 0 ]; then first="$$first $$law"; else second="$$second $$law"; fi; i=$$((i + 1)); \
-	done; \
-	( for law in $$first; do compile ch3.s1 "$$law" || exit 1; done ) & pid=$$!; \
-	status=0; compile ch6.s1 "" || status=1; \
-	for law in $$second; do compile ch3.s1 "$$law" || status=1; done; \
-	wait $$pid && exit $$status
+	$(VENV)/bin/standoff run ch3.s1 --set duration=0.1 --no-plots --force --out $(VENV)/warm/ch3 >/dev/null & \
+	pid=$$!; \
+	$(VENV)/bin/standoff run ch6.s1 --set duration=0.1 --no-plots --force --out $(VENV)/warm/ch6 >/dev/null; \
+	status=$$?; wait $$pid && exit $$status
 
 # The log ends with the 20 slowest tests: where the suite's time goes on a given machine.
 test: warm
