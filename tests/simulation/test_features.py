@@ -252,7 +252,7 @@ def _fleeing(b):
     return {**_noisy(b), "target.max_turn_rate": 0.05 + 0.02 * (b % 5)}
 
 
-@pytest.mark.parametrize("sid, window, sensors, changes", [
+@pytest.mark.parametrize("sid, window, keep_sensors, changes", [
     ("ch3.s4", None, True, _noisy),                           # noise + dT + the observer
     ("faults.ch3_noise_burst", "noise_burst", True, _noisy),  # a burst's gain, per row
     ("faults.ch3_dropout", "dropout", True, _noisy),          # one window, noise in it
@@ -260,13 +260,14 @@ def _fleeing(b):
     ("world.ch3_turbulence", None, False, _noisy),            # the series alone
     ("world.ch3_evasive", None, True, _fleeing),              # a target a lane, its own rate
 ])
-def test_lanes_drawing_noise_give_every_run_the_bits_it_has_alone(sid, window, sensors, changes):
+def test_lanes_drawing_noise_give_every_run_the_bits_it_has_alone(sid, window, keep_sensors,
+                                                                   changes):
     # GIVEN LANES + 3 runs of a scenario with random draws, each with its own seed, noise levels
     # and velocity uncertainty: each lane draws from its run's stream, so each run must equal
     # itself run alone (one stream, the path of Numba's np.random), bit for bit
     moved = [f"faults.{window}.start=5.0", f"faults.{window}.end=9.0"] if window else []
     sc = load_scenario(sid, ["duration=15.0", *moved])
-    sc = sc if sensors else sc.model_copy(update={"sensors": None})
+    sc = sc if keep_sensors else sc.model_copy(update={"sensors": None})
     n = tk.LANES + 3
     configs = [replace(sc, changes(b)) for b in range(n)]
     seeds = np.arange(n, dtype=np.int64) * 7919 + 3
@@ -285,7 +286,7 @@ def test_lanes_drawing_noise_give_every_run_the_bits_it_has_alone(sid, window, s
     ({"target": {"motion": "evasive", "velocity": [4.0, 0.0], "max_turn_rate": 0.1}}, True),
     ({"faults.uav_loss": {"uav": 0, "time": 0.5}}, False),   # a UAV number per run
 ])
-def test_a_batch_whose_runs_decide_a_step_apart_or_keep_a_run_state_is_not_laned(change, alike):
+def test_a_batch_whose_runs_decide_a_step_apart_or_lose_a_uav_is_not_laned(change, alike):
     # A block takes its step's decisions (hold, dropout, sensors and an evasive target on or
     # off) from its first run, and a UAV loss is a UAV number per run: runs that differ there
     # each run alone. Runs that all make the same other decision are laned (``alike``) unless

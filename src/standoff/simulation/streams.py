@@ -55,6 +55,8 @@ def _twist(mt, k):
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def _twisted(a, b, c):
+    """One word of the twist: y = the upper bit of a | the lower 31 bits of b; returns
+    c ^ (y >> 1) ^ (MATRIX_A if y is odd)."""
     y = (np.uint32(a) & np.uint32(_UPPER)) | (np.uint32(b) & np.uint32(_LOWER))
     return np.uint32(c) ^ (y >> np.uint32(1)) ^ (np.uint32(_MATRIX_A) * (y & np.uint32(1)))
 
