@@ -28,7 +28,7 @@ Reproducibility (conventions.md, Randomness). Cases are drawn in chunks of the f
 child c of ``SeedSequence(seed).spawn(...)``, and always draws a whole chunk. Case i is entry
 i % CHUNK_SIZE of chunk i // CHUNK_SIZE, so its draw depends on (seed, i) only, never on the
 batch size, the number of runs or the number of workers; and each case's simulation is
-independent of the batch it shares (the kernels' ``prange`` runs are independent). The same seed
+independent of the batch it shares (the kernels' runs are independent). The same seed
 therefore gives bit-identical columns single-process and on Dask.
 
 Memory. A batch holds O(batch_size) kernel state and metrics; only the campaign's columns are

@@ -18,8 +18,8 @@ closed loop of the thesis's analysis):
    tau_d = 2 pi / number of followers);
 6. every heading rate passes the input constraints (2.2) (``constrain_inputs``).
 
-Runs are independent (``prange`` over the leading run axis B); each is seeded inside the
-kernel with ``np.random.seed(run_seed[b])``, the run seeds coming from
+Runs are independent (shared out over threads, simulation/threads.py); each is seeded inside
+the kernel with ``np.random.seed(run_seed[b])``, the run seeds coming from
 ``numpy.random.SeedSequence(seed).spawn(B)``, so a run's result does not depend on its batch.
 A non-finite state stops its run only (``STATUS_NONFINITE``), with time, UAV and state kept.
 
@@ -73,6 +73,7 @@ from .config import LeaderLoss, SeekingFaults, SeekingParams, TimeGrid  # noqa: 
 from .result import (STATUS_NONFINITE, STATUS_OK, Signal, SimulationResult, failure_records,
                      late_start)
 from .rk4 import all_finite, report_nonfinite, rk4_stage, rk4_update, run_seeds  # noqa: F401
+from .threads import over_threads
 
 # --- state components (per UAV row; run-level states in the leader's row 0) ---------------------
 S_X = 0          # inertial position x [m]
@@ -441,19 +442,26 @@ def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail
     return STATUS_OK
 
 
-@nb.njit(cache=True, error_model="numpy", parallel=True)
+@nb.njit(cache=True, error_model="numpy", nogil=True)
+def _simulate_runs(b0, b1, state, params, table, seeds, dt, n_steps, record_every, rec, metrics,
+                   status, fail):
+    """Runs b0 .. b1 - 1 of ``simulate_seeking_batch``, one after the other."""
+    for b in range(b0, b1):
+        status[b] = _simulate_run(state[b], params[b], table, seeds[b], dt, n_steps, record_every,
+                                  rec[:, b], metrics[b], fail[b])
+
+
 def simulate_seeking_batch(state, params, table, seeds, dt, n_steps, record_every, rec, metrics,
                            status, fail):
-    """Integrate B independent runs in parallel, in place.
+    """Integrate B independent runs in place, shared out over the threads (``over_threads``).
 
     state (B, N, S_COUNT) initial -> final (the failing state for a stopped run); params
     (B, P_COUNT); table: the followers' temporal-phase table (``spacing_table``), shared by the
     runs; seeds (B,) int64; rec (T, B, N, R_COUNT), NaN-initialised by the caller;
     metrics (B, N, M_COUNT) zeroed; status (B,) int64; fail (B, 2): time [s], UAV.
     """
-    for b in nb.prange(state.shape[0]):
-        status[b] = _simulate_run(state[b], params[b], table, seeds[b], dt, n_steps, record_every,
-                                  rec[:, b], metrics[b], fail[b])
+    over_threads(_simulate_runs, state.shape[0], state, params, table, seeds, dt, n_steps,
+                 record_every, rec, metrics, status, fail)
 
 
 # --- Python side -----------------------------------------------------------------------------------

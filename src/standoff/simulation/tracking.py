@@ -27,10 +27,11 @@ simulation/features.py).
 
 Fixed-step RK4; the laws are evaluated at every RK4 stage (the continuous-time closed loop of
 the thesis's analysis) or, with ``hold_steps`` > 0, sampled every ``hold_steps`` steps and held
-(zero-order hold). Runs are independent (``prange`` over blocks of runs) and every random draw
-is made inside the run from its own seed (simulation/streams.py), so a run does not depend on
-its batch. Single-UAV runs advance LANES at a time in lockstep, each lane drawing from its own
-stream, unless a part keeps a state per run or the runs decide a step apart (``lane_eligible``).
+(zero-order hold). Runs are independent (blocks of runs shared out over threads,
+simulation/threads.py) and every random draw is made inside the run from its own seed
+(simulation/streams.py), so a run does not depend on its batch. Single-UAV runs advance LANES
+at a time in lockstep, each lane drawing from its own stream, unless a part keeps a state per
+run or the runs decide a step apart (``lane_eligible``).
 
 Array layout (named indices below, never bare numbers):
 state (B, N, S_COUNT), params (B, P_COUNT), law parameter rows (B, K), tau tables (B, n_table),
@@ -63,6 +64,7 @@ from .features import Features, on
 from .result import Signal, SimulationResult, failure_records, late_start
 from .rk4 import all_finite, rk4_stage, rk4_update, run_seeds  # noqa: F401
 from .streams import new_streams, normal, seed_stream, uniform
+from .threads import over_threads
 from ..models.target_motion import evasive_step
 from .target import target_velocity_change
 from .wind import wind_disturbance
@@ -920,12 +922,21 @@ def lane_rows(n):
 # Compiled (and cached) once per heading law and set of features: ``law`` is a ``HeadingLaw``,
 # whose Numba type names the law, and ``call_command`` inlines its command (control.law);
 # ``features`` a ``Features`` (simulation/features.py).
-@nb.njit(cache=True, error_model="numpy", parallel=True)
+@nb.njit(cache=True, error_model="numpy", nogil=True)
+def _simulate_blocks(k0, k1, law, features, lanes, blocks, state, params, law_params, tables,
+                     dists, seeds, dt, n_steps, record_every, rec, metrics, status, fail):
+    """Blocks k0 .. k1 - 1 of ``simulate_tracking_batch``, one after the other."""
+    for k in range(k0, k1):
+        b0, b1 = block_bounds(k, blocks, state.shape[0], lanes)
+        _simulate_block(law, features, lanes, state, params, law_params, tables, dists, seeds,
+                        b0, b1, dt, n_steps, record_every, rec, metrics, status, fail)
+
+
 def simulate_tracking_batch(law, features, lanes, blocks, state, params, law_params, tables,
                             dists, seeds, dt, n_steps, record_every, rec, metrics, status, fail):
-    """Integrate B independent runs in parallel, in place: with ``lanes`` (``lane_eligible``)
-    blocks of about LANES single-UAV runs in lockstep (``block_bounds``), else one run per
-    block.
+    """Integrate B independent runs in place, the blocks shared out over the threads
+    (``over_threads``): with ``lanes`` (``lane_eligible``) blocks of about LANES single-UAV
+    runs in lockstep (``block_bounds``), else one run per block.
 
     law: the ``HeadingLaw``; law_params (B, K) its parameter rows; features: the parts of the
     closed loop some run uses (``batch_features``); blocks: ``lane_blocks`` with lanes, else B;
@@ -934,10 +945,9 @@ def simulate_tracking_batch(law, features, lanes, blocks, state, params, law_par
     seeds (B,) int64; rec (T_rec, B, N, R_COUNT); metrics (B, N, M_COUNT), initialised by the
     caller; status (B,) int64, 0 on entry; fail (B, 2): time [s] and UAV of a non-finite state.
     """
-    for k in nb.prange(blocks):
-        b0, b1 = block_bounds(k, blocks, state.shape[0], lanes)
-        _simulate_block(law, features, lanes, state, params, law_params, tables, dists, seeds,
-                        b0, b1, dt, n_steps, record_every, rec, metrics, status, fail)
+    over_threads(_simulate_blocks, blocks, law, features, lanes, blocks, state, params,
+                 law_params, tables, dists, seeds, dt, n_steps, record_every, rec, metrics,
+                 status, fail)
 
 
 # --- Python driver ---------------------------------------------------------------------------
