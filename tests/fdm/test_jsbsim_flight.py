@@ -12,9 +12,10 @@ from standoff.analysis.tracking import course_error_decay_rate  # noqa: E402
 from standoff.control.registry import HEADING_LAWS  # noqa: E402
 from standoff.fdm.aircraft import load_aircraft, shipped_aircraft  # noqa: E402
 from standoff.control.actuator import STANDARD_GRAVITY  # noqa: E402
-from standoff.fdm.jsbsim_flight import hold_flight  # noqa: E402
+from standoff.fdm.jsbsim_flight import fly_jsbsim, hold_flight  # noqa: E402
 from standoff.scenarios.registry import load_scenario  # noqa: E402
 from standoff.scenarios.runner import run  # noqa: E402
+from standoff.simulation.tracking import initial_poses  # noqa: E402
 
 CALM = ["world.wind_velocity=[0.0,0.0]", "world.target_velocity=[0.0,0.0]"]
 J3CUB = load_aircraft("J3Cub")
@@ -107,12 +108,13 @@ def test_every_orbit_law_holds_the_orbit_on_the_j3cub(law):
     # GIVEN a stationary target in calm air and the J3Cub started on the orbit r = r_d with the
     # orbit's course (counter-clockwise tangent) WHEN each registered orbit law flies it for 40 s
     # THEN it stays on the orbit within 5 % of r_d: the orbit invariance of the kinematic model
-    # survives the inner loops (the bank needed, atan(v0^2 / (g r_d)) = 8 deg, is reached in < 1 s)
+    # survives the inner loops (the bank needed, atan(v0^2 / (g r_d)) = 8 deg, is reached in < 1 s).
+    # The 6-DOF flight alone: its kinematic twin would compile the engine for each law.
     rd = 450.0
     sc = load_scenario("fdm.ch3_s1", CALM + [f'control.heading_law="{law}"',
                                              f"guidance.standoff_radius={rd}",
                                              f"uavs[0].position=[{rd},0.0]", "duration=40.0"])
-    r = run(sc).result["distance"][:, 0, 0]
+    r = fly_jsbsim(sc, initial_poses(sc), progress=False)["distance"][:, 0, 0]
     assert np.all(np.abs(r - rd) <= 0.05 * rd)
 
 
