@@ -16,12 +16,14 @@ install: $(STAMP)
 
 # The suite compiles every optional part of the tracking engine in, one compilation per law
 # (tests/conftest.py). warm compiles the two simulators that way, side by side, before two test
-# workers would both compile the same one.
+# workers would both compile the same one; chapter 4's law (ch4.s1) follows the chapter-6
+# simulator, whose compile is about half of ch3.s1's, so it costs warm no time.
 warm test fuzz: export STANDOFF_COMPILE_ALL_PARTS = 1
 warm: $(STAMP)
 	$(VENV)/bin/standoff run ch3.s1 --set duration=0.1 --no-plots --force --out $(VENV)/warm/ch3 >/dev/null & \
 	pid=$$!; \
-	$(VENV)/bin/standoff run ch6.s1 --set duration=0.1 --no-plots --force --out $(VENV)/warm/ch6 >/dev/null; \
+	$(VENV)/bin/standoff run ch6.s1 --set duration=0.1 --no-plots --force --out $(VENV)/warm/ch6 >/dev/null && \
+	$(VENV)/bin/standoff run ch4.s1 --set duration=0.1 --no-plots --force --out $(VENV)/warm/ch4 >/dev/null; \
 	status=$$?; wait $$pid && exit $$status
 
 # The log ends with the 20 slowest tests: where the suite's time goes on a given machine.
