@@ -2,7 +2,7 @@
 
 The engines (tracking.py, seeking.py) share their runs out this way rather than with
 ``prange``: a ``parallel=True`` kernel is compiled again as a gufunc and two wrappers, each
-re-optimising the whole closed loop, and that was about a quarter of a law's compile time.
+re-optimising the whole closed loop: about a fifth of a law's compile time (docs/performance.md).
 """
 
 from concurrent.futures import ThreadPoolExecutor
