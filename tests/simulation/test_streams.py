@@ -32,7 +32,8 @@ def _stream_draws(streams, k, seed, kinds, a, sigma):
 
 @pytest.mark.parametrize("seed", [0, 1, 7, 12345, 2**31 - 1, 2**32 - 1, 3_141_592_653])
 def test_a_stream_draws_what_numba_draws_after_the_same_seed(seed):
-    # 2 600 draws: past four twists of the 624 words, polar pairs split by uniforms
+    # 2 012 draws: at least 1 005 x 2 words for the uniforms and 504 polar pairs x 4 for the
+    # normals, 4 026 words, so past six twists of the 624; polar pairs split by uniforms
     expect = _numba_draws(seed, KINDS, 1.5, 2.0)
     streams = rs.new_streams(3)
     got = _stream_draws(streams, 2, seed, KINDS, 1.5, 2.0)
