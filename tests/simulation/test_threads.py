@@ -5,6 +5,7 @@ import threading
 import numba as nb
 import pytest
 
+from standoff.simulation import seeking, tracking
 from standoff.simulation.threads import over_threads
 
 THREADS = nb.config.NUMBA_NUM_THREADS
@@ -60,3 +61,11 @@ def test_a_ranges_error_is_raised_after_every_range_has_returned(threads):
     with pytest.raises(ValueError, match="range 0"):
         over_threads(kernel, 2)
     assert done == [1]
+
+
+def test_the_engines_step_loops_release_the_gil():
+    # The engines' ranges are Python (tracking._simulate_blocks, seeking._simulate_runs) that
+    # spend their time in one compiled step loop each: holding the GIL, the threads would take
+    # turns
+    for loop in (tracking._advance, seeking._simulate_run):
+        assert loop.targetoptions.get("nogil") is True, loop.py_func.__qualname__

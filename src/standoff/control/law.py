@@ -111,9 +111,10 @@ class HeadingLaw:
                             "compiled with COMMAND_SIGNATURE")
         _LAWS_BY_KEY[self.key] = self
 
-    @property
+    @functools.cached_property
     def key(self):
-        """Identity of the law for the compiler: its name and a hash of its module's source."""
+        """Identity of the law for the compiler: its name and a hash of its module's source, read
+        once (the Numba type of every call of a kernel with the law)."""
         try:
             source = inspect.getsource(inspect.getmodule(self.command.py_func))
         except (OSError, TypeError):

@@ -383,7 +383,9 @@ def _hand_over(state, noise, p, leader):
                                     state[leader, S_Y] - state[0, S_SOURCE_Y]) + noise[leader]
 
 
-@nb.njit(cache=True, error_model="numpy")
+# Called from Python (``_simulate_runs``), not from a compiled caller: Numba links a callee
+# into its caller's module and optimises and emits it again there (docs/performance.md).
+@nb.njit(cache=True, error_model="numpy", nogil=True)
 def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail):
     """Integrate one run in place; returns its exit status. ``fail`` = (time, UAV, component)."""
     n = state.shape[0]
@@ -442,7 +444,6 @@ def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail
     return STATUS_OK
 
 
-@nb.njit(cache=True, error_model="numpy", nogil=True)
 def _simulate_runs(b0, b1, state, params, table, seeds, dt, n_steps, record_every, rec, metrics,
                    status, fail):
     """Runs b0 .. b1 - 1 of ``simulate_seeking_batch``, one after the other."""

@@ -1,4 +1,4 @@
-"""The runs of a batch on threads: a compiled ``nogil`` kernel over contiguous ranges.
+"""The runs of a batch on threads: a kernel that releases the GIL, over contiguous ranges.
 
 The engines (tracking.py, seeking.py) share their runs out this way rather than with
 ``prange``: a ``parallel=True`` kernel is compiled again as a gufunc and two wrappers, each
@@ -15,7 +15,8 @@ def over_threads(kernel, n, *args):
     length, one a thread: at most ``numba.get_num_threads()`` threads (the calling thread's
     count, which ``numba.set_num_threads`` sets), in the calling thread when that is one.
     Returns when every range has returned, and raises the first range's error. ``kernel`` must
-    release the GIL (``nogil=True``) and its ranges must write disjoint outputs."""
+    release the GIL for most of its time (a compiled ``nogil=True`` function, or Python calling
+    one) and its ranges must write disjoint outputs."""
     threads = min(nb.get_num_threads(), n)
     if threads <= 1:
         kernel(0, n, *args)

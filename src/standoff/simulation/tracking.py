@@ -191,9 +191,10 @@ M_COUNT = 18
 
 
 # The helpers of the step loop below are compiled with ``_nrt=False`` (no reference counting):
-# they only read and write arrays owned by ``_simulate_block`` and allocate nothing. With it, Numba
-# wraps every call in an atomic incref/decref of each array argument: measured, those atomics took
-# ~35 % of a ch3.s1 run (21.6 -> 13.4 ms single run, 2026-12-13, docs/performance.md).
+# they only read and write arrays allocated by ``_block_start`` and allocate nothing. With it,
+# Numba wraps every call in an atomic incref/decref of each array argument: measured, those
+# atomics took ~35 % of a ch3.s1 run (21.6 -> 13.4 ms single run, 2026-12-13,
+# docs/performance.md).
 # ``_nrt`` is a private Numba option (tested on 0.68; pyproject.toml bounds Numba below 0.70).
 
 
@@ -317,7 +318,7 @@ def _rates(F, state, meas, cs, cmd, p, t, env, out, i):
     ``env`` (E_COUNT, rows) holds the true T and the wind W of this step [m/s]: the target's
     inertial velocity is T + W. The commanded (v, u) pass through the input constraints
     (2.2) (``_applied_inputs``). A lost UAV is frozen (zero rates). A component that row i's
-    parts do not move stays 0: from ``_simulate_block``, or written as 0.0 (the lag's, where
+    parts do not move stays 0: from ``_block_start``, or written as 0.0 (the lag's, where
     its part is compiled in). The target's rates are ``_closed_loop``'s.
     """
     if not _uav_active(F, p, i, t):
@@ -629,14 +630,13 @@ def _count_crossings(F, prev_r, sig, p, alive, m):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _sensor_buffers(p, rate, latency, on):
+def _sensor_buffers(rate, latency, on):
     """Ring buffers of one sensor channel for the block's rows (models/sensors.py), each as long
-    as the longest any row needs (rows p[rate], p[latency] its rate [Hz] and latency [s]);
-    minimal when off."""
-    n = p.shape[1]
+    as the longest any row needs (row i's rate[i] [Hz] and latency[i] [s]); minimal when off."""
+    n = rate.shape[0]
     cap = 1
     for i in range(n if on else 0):
-        cap = max(cap, sensor_capacity(p[rate, i], p[latency, i]))
+        cap = max(cap, sensor_capacity(rate[i], latency[i]))
     return np.full((n, cap), np.nan), np.zeros((n, cap, 2)), np.zeros((n, 2), dtype=np.int64)
 
 
@@ -696,23 +696,13 @@ _Work = namedtuple("_Work", "k1 k2 k3 k4 tmp meas noise cs that cmd sig prev_r t
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, seeds, b0, b1, dt,
-                    n_steps, record_every, rec, metrics, status, fail):
-    """Integrate one block in place: run b0 alone, its N UAVs as the rows, or with ``lanes`` the
-    single-UAV runs b0 .. b1 - 1, one row each (and the padded rows of ``lane_rows``), in
-    lockstep. Writes the final state, metrics, records, status (0 ok, 1 non-finite) and
-    failure (t, UAV) of its runs.
-
-    F: the ``Features`` of the batch (simulation/features.py); a part it leaves out is not
-    compiled in. Each run draws from its own stream, seeded with its seed (one a block of one
-    run, one a lane); the step's decisions (hold, dropout, whether [sensors] and an evasive
-    target are on) are run b0's: a lane block has the same decisions in every run
-    (``lane_eligible``). An evasive target flees the nearest UAV of its run.
-
-    dists[b]: (n_steps + 1, D_COUNT) per step the wind's change dW (simulation/wind.py) and the
-    target velocity's change dV (simulation/target.py) [m/s], or (0, D_COUNT) for a constant
-    wind and target: the true T of a step is T + dV - dW, the wind W + dW.
-    """
+def _block_start(F, lanes, state, params, law_params, seeds, metrics, b0, b1):
+    """A block's rows in (component, row) layout and its scratch (``_Work``), for ``_advance``:
+    run b0 alone, its N UAVs as the rows, or with ``lanes`` the single-UAV runs b0 .. b1 - 1,
+    one row each (and the padded rows of ``lane_rows``), of which the first ``kept`` are
+    written back. Also the state components to integrate (``active``) and the block's
+    decisions, [sensors] with their buffers and the dropout window: run b0's (the same in every
+    run of a lane block). Compiled once per set of features, whatever the law."""
     kept = b1 - b0 if lanes else state.shape[1]    # rows whose results are kept
     n = lane_rows(kept) if lanes else kept
     runs = np.empty(n, dtype=np.int64)          # row i is UAV uavs[i] of run runs[i]
@@ -766,10 +756,9 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
         n_on += 1
     if observer:
         active[n_on:n_on + 4] = (S_XHAT, S_YHAT, S_PHIX, S_PHIY)
-    # the block's decisions: run b0's (the same in every run of a lane block)
     sensors = on(F, "sensors") and p[P_SENSORS, 0] > 0.0
-    gnss = _sensor_buffers(p, P_GNSS_RATE, P_GNSS_LATENCY, sensors)
-    track = _sensor_buffers(p, P_TRACK_RATE, P_TRACK_LATENCY, sensors)
+    gnss = _sensor_buffers(p[P_GNSS_RATE], p[P_GNSS_LATENCY], sensors)
+    track = _sensor_buffers(p[P_TRACK_RATE], p[P_TRACK_LATENCY], sensors)
     windows = np.empty((1 if p[P_DROPOUT_START, 0] >= 0.0 else 0, 2))
     if windows.shape[0] > 0:
         windows[0, 0], windows[0, 1] = p[P_DROPOUT_START, 0], p[P_DROPOUT_END, 0]
@@ -778,8 +767,13 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
         held[1, i, 0], held[1, i, 1] = st[S_TGTX, i], st[S_TGTY, i]
         held[0, i, 0] = st[S_X, i] + held[1, i, 0]
         held[0, i, 1] = st[S_Y, i] + held[1, i, 1]
-    _advance(law, F, lanes, st, p, lp, m, runs, tables, dists, work, active, sensors, gnss,
-             track, windows, held, b0, dt, n_steps, record_every, rec, uavs, status, fail)
+    return kept, st, p, lp, m, runs, uavs, work, active, sensors, gnss, track, windows, held
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _block_end(F, state, metrics, kept, st, m, runs, uavs, work):
+    """Lemma 3.3's ratio, and a block's final state and metrics (``_block_start``'s rows, the
+    first ``kept``) written back to its runs."""
     _decay_ratio(F, work.tan_half0, m)
     for i in range(kept):
         for c in range(S_COUNT):
@@ -788,17 +782,34 @@ def _simulate_block(law, F, lanes, state, params, law_params, tables, dists, see
             metrics[runs[i], uavs[i], c] = m[c, i]
 
 
-@nb.njit(cache=True, error_model="numpy", _nrt=False)
+# Compiled (and cached) once per heading law and set of features: ``law`` is a ``HeadingLaw``,
+# whose Numba type names the law, and ``call_command`` inlines its command (control.law); ``F``
+# a ``Features`` (simulation/features.py). Called from Python (``_simulate_blocks``), not from a
+# compiled caller: Numba links a callee into its caller's module and optimises and emits it
+# there again, about a tenth of a law's compile time each (docs/performance.md).
+@nb.njit(cache=True, error_model="numpy", _nrt=False, nogil=True)
 def _advance(law, F, lanes, st, p, lp, m, runs, tables, dists, work, active, sensors, gnss, track,
              windows, held, b0, dt, n_steps, record_every, rec, uavs, status, fail):
-    """The step loop of a block (``_simulate_block``), without reference counting: every array
-    it touches is allocated by the caller."""
+    """The step loop of a block (``_block_start``), without reference counting: every array it
+    touches is allocated by the caller. Writes the records, status (0 ok, 1 non-finite) and
+    failure (t, UAV) of the block's runs.
+
+    Each run draws from its own stream, seeded with its seed (one a block of one run, one a
+    lane); the step's decisions (hold, dropout, whether [sensors] and an evasive target are on)
+    are run b0's: a lane block has the same decisions in every run (``lane_eligible``). An
+    evasive target flees the nearest UAV of its run.
+
+    dists[b]: (n_steps + 1, D_COUNT) per step the wind's change dW (simulation/wind.py) and the
+    target velocity's change dV (simulation/target.py) [m/s], or (0, D_COUNT) for a constant
+    wind and target: the true T of a step is T + dV - dW, the wind W + dW.
+    """
     (k1, k2, k3, k4, tmp, meas, noise, cs, that, cmd, sig, prev_r, tan_half0, half, growth,
      step_growth, env, du, vt, alive, stopped, streams, truth, draw, none) = work
     n = st.shape[1]
     for i in range(n):
         step_growth[i] = math.exp(p[P_DECAY_RATE, i] * dt)
     evasive = on(F, "evasive") and p[P_EVASIVE_RATE, 0] > 0.0   # the target flees the nearest UAV
+    span = 1 if lanes else n                                    # rows of one run
     for i in range(n):
         vt[V_X, i], vt[V_Y, i] = p[P_EVASIVE_VX, i], p[P_EVASIVE_VY, i]
     hold_steps = int(p[P_HOLD_STEPS, 0]) if on(F, "hold") else 0
@@ -813,10 +824,8 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dists, work, active, sen
             if a > 0.0 and step % max(int(p[P_UNCERTAINTY_STEPS, k]), 1) == 0:
                 du[0, k] = uniform(streams, k, -a, a)
                 du[1, k] = uniform(streams, k, -a, a)
-        for i in range(n if evasive and lanes else 0):      # a target a lane
-            _evasive_target_step(F, st, p, t, vt, dt, i, i + 1)
-        if evasive and not lanes:                           # one run's target
-            _evasive_target_step(F, st, p, t, vt, dt, 0, n)
+        for r0 in range(0, n if evasive else 0, span):      # a target a lane, or the run's
+            _evasive_target_step(F, st, p, t, vt, dt, r0, r0 + span)
         for i in range(n if varying or step == 0 else 0):   # else constant over the run
             k = i if lanes else 0                 # the run's stream (its draws dT)
             env[E_TX, i] = p[P_TX, i] + du[0, k]
@@ -834,14 +843,13 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dists, work, active, sen
         sample = hold_steps == 0 or step % hold_steps == 0
         dropped = (on(F, "dropout") and p[P_DROPOUT_START, 0] >= 0.0
                    and p[P_DROPOUT_START, 0] <= t < p[P_DROPOUT_END, 0])
+        measure = sample and not dropped and not sensors    # else the held or sensed one
         if sensors:
             _sense(p, st, t, gnss, track, windows, held, meas, truth, draw, none, streams, lanes)
-        elif sample and not dropped:
+        elif measure:
             _draw_noise(F, p, t, noise, streams, lanes)
-            for i in range(n):
-                _measure(st, noise, meas, i)
-        _closed_loop(F, st, meas, noise, cs, that, p, tables, runs, t, env, False, sample, law, lp,
-                     cmd, k1)
+        _closed_loop(F, st, meas, noise, cs, that, p, tables, runs, t, env, measure, sample, law,
+                     lp, cmd, k1)
         last = step == n_steps - 1
         _record(F, st, meas, cs, cmd, p, tables, runs, t, t + dt, env,
                 record_every > 0 or step == 0, last, half, sig)
@@ -919,17 +927,18 @@ def lane_rows(n):
     return n + LANE_WIDTH - r if r >= 3 else n
 
 
-# Compiled (and cached) once per heading law and set of features: ``law`` is a ``HeadingLaw``,
-# whose Numba type names the law, and ``call_command`` inlines its command (control.law);
-# ``features`` a ``Features`` (simulation/features.py).
-@nb.njit(cache=True, error_model="numpy", nogil=True)
 def _simulate_blocks(k0, k1, law, features, lanes, blocks, state, params, law_params, tables,
                      dists, seeds, dt, n_steps, record_every, rec, metrics, status, fail):
-    """Blocks k0 .. k1 - 1 of ``simulate_tracking_batch``, one after the other."""
+    """Blocks k0 .. k1 - 1 of ``simulate_tracking_batch``, one after the other (``block_bounds``:
+    runs b0 .. b1 - 1 each)."""
     for k in range(k0, k1):
         b0, b1 = block_bounds(k, blocks, state.shape[0], lanes)
-        _simulate_block(law, features, lanes, state, params, law_params, tables, dists, seeds,
-                        b0, b1, dt, n_steps, record_every, rec, metrics, status, fail)
+        (kept, st, p, lp, m, runs, uavs, work, active, sensors, gnss, track, windows,
+         held) = _block_start(features, lanes, state, params, law_params, seeds, metrics, b0, b1)
+        _advance(law, features, lanes, st, p, lp, m, runs, tables, dists, work, active, sensors,
+                 gnss, track, windows, held, b0, dt, n_steps, record_every, rec, uavs, status,
+                 fail)
+        _block_end(features, state, metrics, kept, st, m, runs, uavs, work)
 
 
 def simulate_tracking_batch(law, features, lanes, blocks, state, params, law_params, tables,
