@@ -386,8 +386,12 @@ def _hand_over(state, noise, p, leader):
 # Called from Python (``_simulate_runs``), not from a compiled caller: Numba links a callee
 # into its caller's module and optimises and emits it again there (docs/performance.md).
 @nb.njit(cache=True, error_model="numpy", nogil=True)
-def _simulate_run(state, p, table, seed, dt, n_steps, record_every, rec, m, fail):
-    """Integrate one run in place; returns its exit status. ``fail`` = (time, UAV, component)."""
+def _simulate_run(b, states, params, table, seeds, dt, n_steps, record_every, recs, metrics,
+                  fails):
+    """Integrate run b of the batch in place; returns its exit status. ``fails[b]`` = (time,
+    UAV). The batch's arrays, not the run's views: a view's layout would depend on the batch
+    (``recs[:, b]`` is contiguous when B = 1), and each layout compiles the loop anew."""
+    state, p, seed, rec, m, fail = states[b], params[b], seeds[b], recs[:, b], metrics[b], fails[b]
     n = state.shape[0]
     np.random.seed(seed)
     k1 = np.empty_like(state)
@@ -448,8 +452,8 @@ def _simulate_runs(b0, b1, state, params, table, seeds, dt, n_steps, record_ever
                    status, fail):
     """Runs b0 .. b1 - 1 of ``simulate_seeking_batch``, one after the other."""
     for b in range(b0, b1):
-        status[b] = _simulate_run(state[b], params[b], table, seeds[b], dt, n_steps, record_every,
-                                  rec[:, b], metrics[b], fail[b])
+        status[b] = _simulate_run(b, state, params, table, seeds, dt, n_steps, record_every, rec,
+                                  metrics, fail)
 
 
 def simulate_seeking_batch(state, params, table, seeds, dt, n_steps, record_every, rec, metrics,
