@@ -1,6 +1,7 @@
 """Tests of simulation.threads.over_threads: how a batch's items are shared out over threads."""
 
 import threading
+import time
 
 import numba as nb
 import pytest
@@ -54,8 +55,11 @@ def test_a_ranges_error_is_raised_after_every_range_has_returned(threads):
     done = []
 
     def kernel(i0, i1):
+        # range 1 ends well after range 0 has raised: an over_threads that raised at once
+        # would leave ``done`` empty
         if i0 == 0:
             raise ValueError("range 0")
+        time.sleep(0.2)
         done.append(i0)
 
     with pytest.raises(ValueError, match="range 0"):
