@@ -76,24 +76,44 @@ def wrap_to_pi(angle):
     rounded case is mapped to -pi, the same angle. NaN and +-inf give NaN.
 
     Evaluation: ``(angle + pi) mod 2 pi - pi`` with Python's floor modulo. For angle + pi in
-    [-2 pi, 4 pi) (every angle the simulators wrap: a heading, or a difference of two wrapped
-    angles) the modulo is done by one compare and at most one add, bit-identical to the float
-    modulo: fmod is exact there (x, or x - 2 pi exactly by Sterbenz's lemma), and Python's
-    sign fix is the same rounded x + 2 pi. Other angles take the float modulo itself.
+    [-4 pi, 6 pi) (every angle the simulators wrap: a heading, or a difference of two wrapped
+    angles less a third) the modulo is done by compares and adds (``wrap_near``),
+    bit-identical to the float modulo: fmod is exact, and there each of its steps x -+ 2 pi,
+    x - 4 pi is an exact subtraction (Sterbenz's lemma); Python's sign fix is the same rounded
+    + 2 pi. Other angles take the float modulo itself.
     """
     x = angle + math.pi
-    if 0.0 <= x < _TWO_PI:
-        m = x + 0.0                      # + 0.0: the modulo's zero is +0
-    elif _TWO_PI <= x < 2.0 * _TWO_PI:
-        m = x - _TWO_PI
-    elif -_TWO_PI <= x < 0.0:
-        m = x + _TWO_PI
-    else:
-        m = x % _TWO_PI
-    wrapped = m - math.pi
-    if wrapped >= math.pi:
-        return -math.pi
-    return wrapped
+    if -2.0 * _TWO_PI <= x < 3.0 * _TWO_PI:
+        return wrap_near(angle)
+    return _below_pi((x % _TWO_PI) - math.pi)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def wrap_near(angle):
+    """``wrap_to_pi`` without a float modulo [rad]: its bits for angle + pi in [-4 pi, 6 pi)
+    (|angle| < 5 pi: a difference of two angles in [-pi, pi] less a third in [-2 pi, 2 pi], as
+    a separation error (5.6)), in selects; farther angles are reduced by floor(x / 2 pi)
+    instead of the exact modulo (within a few ulp of ``wrap_to_pi``). NaN and +-inf give NaN.
+
+    Why: a vectorized loop computes both sides of every branch, and LLVM turns a float modulo
+    into one libm fmod call a lane, which ``wrap_to_pi``'s fallback for far angles then costs
+    in every call (measured: 45 of 459 ns a UAV-step of a laned ch5.s1 batch)."""
+    x = angle + math.pi
+    m = x + 0.0                                       # [0, 2 pi); + 0.0: the modulo's zero is +0
+    m = x - _TWO_PI if x >= _TWO_PI else m            # [2 pi, 4 pi)
+    m = x - 2.0 * _TWO_PI if x >= 2.0 * _TWO_PI else m   # [4 pi, 6 pi)
+    m = x + _TWO_PI if x < 0.0 else m                 # [-2 pi, 0): Python's rounded sign fix
+    m = (x + _TWO_PI) + _TWO_PI if x < -_TWO_PI else m   # [-4 pi, -2 pi): fmod, then the fix
+    far = not ((x >= -2.0 * _TWO_PI) & (x < 3.0 * _TWO_PI))      # NaN too
+    m = x - _TWO_PI * np.floor(x / _TWO_PI) if far else m
+    w = m - math.pi
+    return -math.pi if w < -math.pi else _below_pi(w)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _below_pi(wrapped):
+    """An angle in [-pi, pi] as itself, but pi (a modulo rounded onto 2 pi) as -pi."""
+    return -math.pi if wrapped >= math.pi else wrapped
 
 
 @nb.njit(cache=True, error_model="numpy")

@@ -24,7 +24,7 @@ import numba as nb
 import numpy as np
 
 from ..models.kinematics import relative_speed
-from ..numerics import gufunc_twin, ufunc_twin, wrap_to_pi
+from ..numerics import gufunc_twin, ufunc_twin, wrap_near, wrap_to_pi
 
 _F8_3 = "float64(float64,float64,float64)"
 _F8_4 = "float64(float64,float64,float64,float64)"
@@ -197,12 +197,14 @@ def separation_error(tau_ahead, tau_self, desired_separation):
     tau_{i-1} is the UAV ahead (the one UAV i follows), tau_d the desired separation
     (2 pi / 3 for three UAVs in §5.3). The temporal phases live on a circle ((5.4) maps
     them to [-pi, pi) and the lap is 2 pi), so the raw difference is only defined modulo
-    2 pi; it is wrapped to [-pi, pi) by ``wrap_to_pi`` (the thesis's <.> of §4.2.2). The
-    thesis relies on this although (5.6) does not print the wrap: Remark 5.7's bound of
-    (5.9) needs |Delta tau| <= pi, which the raw difference (up to 2 pi + tau_d) violates.
+    2 pi; it is wrapped to [-pi, pi) (the thesis's <.> of §4.2.2) by ``wrap_near``:
+    ``wrap_to_pi``'s bits for phases in [-pi, pi] and |tau_d| <= 2 pi (tau_d = 2 pi / n), with
+    no float modulo. The thesis relies on this although (5.6) does not print the wrap: Remark
+    5.7's bound of (5.9) needs |Delta tau| <= pi, which the raw difference (up to 2 pi + tau_d)
+    violates.
     The wrap is discontinuous at Delta tau = +-pi (antipodal error; both signs equally valid).
     """
-    return wrap_to_pi(tau_ahead - tau_self - desired_separation)
+    return wrap_near(tau_ahead - tau_self - desired_separation)
 
 
 def _temporal_phase_gu(clock_angle, table, out):
