@@ -61,7 +61,7 @@ def test_lockstep_lanes_give_every_run_the_bits_it_has_alone():
                             "world.target_velocity": (5.0 + 0.3 * b, 1.0)}) for b in range(n)]
     poses = _ring(sc, n)
     poses[4, 0, 0] = np.nan
-    assert tk.lane_eligible(np.stack([tk.parameter_row(c) for c in configs]), 1)
+    assert tk.lane_eligible(np.stack([tk.parameter_row(c) for c in configs]))
     batch = tk.simulate_tracking(sc, poses=poses, configs=configs, record=False)
     rev = tk.simulate_tracking(sc, poses=poses[::-1], configs=configs[::-1], record=False)
     assert batch.status[4] == 1 and (batch.status == 1).sum() == 1
@@ -228,7 +228,7 @@ def test_leaving_out_the_running_stats_keeps_every_other_metric_bit_for_bit(sid,
 
 def _lane_runs_equal_single_runs(sc, configs, poses, seeds):
     params = np.stack([tk.parameter_row(c) for c in configs])
-    assert tk.lane_eligible(params, 1)
+    assert tk.lane_eligible(params)
     batch = tk.simulate_tracking(sc, poses=poses, configs=configs, seeds=seeds, record=False)
     for b in range(len(configs)):
         one = tk.simulate_tracking(sc, poses=poses[b:b + 1], configs=configs[b:b + 1],
@@ -279,6 +279,68 @@ def test_lanes_drawing_noise_give_every_run_the_bits_it_has_alone(sid, window, k
     assert other.final["x_r"][0, 0] != batch.final["x_r"][5, 0]
 
 
+def _formation_ring(sc, n):
+    """n runs of the scenario's UAVs, the formation turned by 2 pi b / n about the target."""
+    x, y, psi = tk.initial_poses(sc).T
+    a = 2.0 * np.pi * np.arange(n)[:, None] / n
+    return np.stack([x * np.cos(a) - y * np.sin(a), x * np.sin(a) + y * np.cos(a), psi + a],
+                    axis=-1)
+
+
+def _evading_noisy(b):
+    return {**_noisy(b), "target": {"motion": "evasive", "velocity": [3.0 + 0.1 * b, 0.0],
+                                    "max_turn_rate": 0.05 + 0.02 * (b % 5)}}
+
+
+def _sensed_formation(b):
+    return {"sensors": {"gnss_rate_hz": 5.0 + b % 3, "gnss_noise_std": 0.5 * (b % 2),
+                        "target_noise_std": 1.0 + b % 3, "target_latency_s": 0.1 * (b % 4)},
+            "noise.velocity_uncertainty": 0.5 * (b % 4)}
+
+
+@pytest.mark.parametrize("changes", [
+    lambda b: {"control.laws.saturated.gain": 0.1 + 0.01 * b,
+               "world.target_velocity": (0.2 * (b % 7), 0.1 * (b % 3))},
+    _noisy,              # each run's draws, UAV after UAV, from its own stream
+    _sensed_formation,   # sensor buffers per UAV, their noise from the run's stream
+    _evading_noisy,      # a target a run, fleeing the nearest of its run's UAVs
+])
+def test_lanes_of_multi_uav_runs_give_every_run_the_bits_it_has_alone(changes):
+    # GIVEN 90 runs of ch5.s1 (3 UAVs, temporal separation: a follower reads the UAV ahead of
+    # it), each with its own parameters, in lane blocks of many runs (270 rows), and in reverse
+    # order (other blocks); UAV 1 of run 7 starts non-finite. THEN every run equals itself run
+    # alone, bit for bit, and run 7 stops alone, at the time and UAV it stops alone
+    sc = load_scenario("ch5.s1", ["duration=12.0"])
+    n = 90
+    configs = [replace(sc, changes(b)) for b in range(n)]
+    params = np.stack([tk.parameter_row(c) for c in configs])
+    assert tk.lane_eligible(params) and tk.lane_blocks(n, 1, 3) == 2
+    seeds = np.arange(n, dtype=np.int64) * 104729 + 11
+    poses = _formation_ring(sc, n)
+    poses[7, 1, 0] = np.nan
+    batch = tk.simulate_tracking(sc, poses=poses, configs=configs, seeds=seeds, record=False)
+    rev = tk.simulate_tracking(sc, poses=poses[::-1], configs=configs[::-1], seeds=seeds[::-1],
+                               record=False)
+    assert list(np.flatnonzero(batch.status)) == [7]
+    for b in range(n):
+        one = tk.simulate_tracking(sc, poses=poses[b:b + 1], configs=configs[b:b + 1],
+                                   seeds=seeds[b:b + 1], record=False)
+        for got, k in ((batch, b), (rev, n - 1 - b)):
+            assert got.status[k] == one.status[0], b
+            if one.status[0]:
+                assert [got.failure[k][f] for f in ("uav", "time_s")] == [
+                    one.failure[0][f] for f in ("uav", "time_s")], b
+            for name, value in list(one.metrics.items()) + list(one.final.items()):
+                have = got.metrics.get(name, got.final.get(name))
+                assert np.array_equal(value[0], have[k], equal_nan=True), (b, name)
+    assert batch.failure[7]["uav"] == 1
+    assert np.all(batch.metrics["steps"][7] == 1)       # all its UAVs stop after its first step
+    # and the followers do adjust their airspeeds to the UAV ahead (the coupling is exercised)
+    ok = batch.status == 0
+    m = batch.metrics
+    assert np.all(m["max_airspeed_m_s"][ok, 1:] > m["min_airspeed_m_s"][ok, 1:])
+
+
 @pytest.mark.parametrize("change, alike", [
     ({"control.control_rate_hz": 20.0}, True),               # another hold
     ({"faults.dropout": {"start": 0.3, "end": 0.4}}, True),  # another dropout window
@@ -293,7 +355,6 @@ def test_a_batch_whose_runs_decide_a_step_apart_or_lose_a_uav_is_not_laned(chang
     # the decision is a loss.
     sc = load_scenario("ch3.s1", ["duration=1.0"])
     rows = np.stack([tk.parameter_row(sc), tk.parameter_row(replace(sc, change))])
-    assert tk.lane_eligible(rows[[0, 0]], 1)
-    assert not tk.lane_eligible(rows, 1)
-    assert tk.lane_eligible(rows[[1, 1]], 1) == alike
-    assert not tk.lane_eligible(rows[[0, 0]], 2)             # a run's rows are its UAVs
+    assert tk.lane_eligible(rows[[0, 0]])
+    assert not tk.lane_eligible(rows)
+    assert tk.lane_eligible(rows[[1, 1]]) == alike

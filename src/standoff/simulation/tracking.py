@@ -199,7 +199,8 @@ M_COUNT = 18
 
 
 # The kernel advances a *block* of rows in lockstep: the N UAVs of one run, or, in a batch that
-# allows it (``lane_eligible``), one UAV of each of about LANES single-UAV runs. Block arrays are
+# allows it (``lane_eligible``), the N UAVs of each of about LANES / N runs, a run's rows
+# consecutive (its ``span``). Block arrays are
 # (component, row), so that each component of the rows is contiguous and LLVM vectorizes the
 # loops over the rows (4 rows per AVX2 instruction); p (P_COUNT, rows) holds each row's run
 # parameters, the law's parameter rows are (row, K). A row's arithmetic never depends on the other rows of a lane
@@ -228,8 +229,8 @@ def _uav_active(F, p, i, t):
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _ahead(F, p, runs, i, t):
-    """Index of the nearest active UAV ahead of i in the leader-follower chain; -1 for a leader
-    (every row of a lane block is the leader of its own run: ``runs[i]``)."""
+    """Index of the nearest active UAV ahead of i in the leader-follower chain, among the rows of
+    i's run (``runs[i]``); -1 for a leader."""
     j = i - 1
     while j >= 0 and runs[j] == runs[i] and not _uav_active(F, p, j, t):
         j -= 1
@@ -248,14 +249,15 @@ def _assumed_velocity(F, p, state, i):
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
-def _commands(F, state, meas, cs, that, p, tables, runs, t, law, lp, cmd, i):
+def _commands(F, state, meas, cs, that, phase, p, runs, t, law, lp, cmd, i):
     """Evaluate the laws of row i: airspeed (5.8)-(5.9) then the heading law.
 
-    ``meas`` (2, rows) holds the measured relative positions the laws see (the rows ahead of i
-    included), ``cs`` (2, rows) cos psi, sin psi of the state, ``that`` (2, rows) the T the laws
-    use (``_assumed_velocity``; filled, and read, only with the observer compiled in), ``law``
-    the heading law's command and ``lp`` (rows, K) its parameter rows; ``tables[runs[i]]`` is
-    row i's temporal-phase table.
+    ``meas`` (2, rows) holds the measured relative positions the laws see, ``cs`` (2, rows)
+    cos psi, sin psi of the state, ``that`` (2, rows) the T the laws use (``_assumed_velocity``;
+    filled, and read, only with the observer compiled in), ``phase`` (2, rows) each
+    temporal-separation row's measured temporal phase and distance (``_measured_phase``: the
+    row ahead of i's included), ``law`` the heading law's command and ``lp`` (rows, K) its
+    parameter rows.
     Writes the commanded airspeed and heading rate ``cmd[:, i]`` (before (2.2)).
     With ``P_DIRECTION`` = -1 the law sees the mirror image (y, psi, T_y negated) and its command
     is negated; with +1 the products are exact, so the counter-clockwise case is unchanged.
@@ -265,13 +267,9 @@ def _commands(F, state, meas, cs, that, p, tables, runs, t, law, lp, cmd, i):
     if on(F, "temporal") and p[P_AIRSPEED_LAW, i] == AIRSPEED_TEMPORAL:
         j = _ahead(F, p, runs, i, t)
         if j >= 0:
-            table = tables[runs[i]]
-            tau_j = temporal_phase(math.atan2(d * meas[1, j], meas[0, j]), table)
-            tau_i = temporal_phase(math.atan2(d * meas[1, i], meas[0, i]), table)
-            dtau = separation_error(tau_j, tau_i, p[P_SEPARATION, i])
-            v = follower_airspeed(p[P_AIRSPEED, i], p[P_AIRSPEED_MARGIN, i], dtau,
-                                  math.hypot(meas[0, j], meas[1, j]),
-                                  math.hypot(meas[0, i], meas[1, i]), p[P_STANDOFF_RADIUS, i])
+            dtau = separation_error(phase[0, j], phase[0, i], p[P_SEPARATION, i])
+            v = follower_airspeed(p[P_AIRSPEED, i], p[P_AIRSPEED_MARGIN, i], dtau, phase[1, j],
+                                  phase[1, i], p[P_STANDOFF_RADIUS, i])
     if on(F, "observer"):
         tx, ty = that[0, i], that[1, i]
     else:
@@ -281,6 +279,18 @@ def _commands(F, state, meas, cs, that, p, tables, runs, t, law, lp, cmd, i):
                       p[P_MAX_HEADING_RATE, i], p[P_THREAT_RADIUS, i])
     cmd[C_AIRSPEED, i] = v
     cmd[C_HEADING_RATE, i] = d * call_command(law, obs, lp[i])
+
+
+@nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
+def _measured_phase(F, meas, p, tables, runs, phase, i):
+    """Row i's temporal phase tau (5.4) and distance r at its measured position, into
+    ``phase[:, i]``, when it flies the temporal-separation law (5.8)-(5.9): once a stage, read
+    by row i's law and by the follower behind it (the same bits it would compute itself; the
+    UAVs of a run share its direction and table ``tables[runs[i]]``)."""
+    if on(F, "temporal") and p[P_AIRSPEED_LAW, i] == AIRSPEED_TEMPORAL:
+        theta = math.atan2(p[P_DIRECTION, i] * meas[1, i], meas[0, i])
+        phase[0, i] = temporal_phase(theta, tables[runs[i]])
+        phase[1, i] = hypot(meas[0, i], meas[1, i])     # glibc's hypot, bit for bit
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
@@ -397,19 +407,20 @@ def _evasive_target_step(F, state, p, t, v, dt, r0, r1):
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
-def _closed_loop(F, state, meas, noise, cs, that, p, tables, runs, t, env, measure, evaluate, law,
-                 lp, cmd, out):
+def _closed_loop(F, state, meas, noise, cs, that, phase, p, tables, runs, t, env, measure,
+                 evaluate, law, lp, cmd, out):
     """One RK4 stage of every row: cos psi, sin psi (``cs``, shared by the laws, the rates and
     the step's record), with the observer the estimate T_hat (3.26) (``that``, shared by the
     laws and the observer's rates), the measurement (``measure``: state + the step's noise),
-    the laws (``evaluate``; else the held commands ``cmd``) and the rates into ``out`` (the
-    observer's in a loop of their own).
+    the temporal phases the airspeed law (5.8)-(5.9) reads (``phase``), the laws
+    (``evaluate``; else the held commands ``cmd``) and the rates into ``out`` (the observer's
+    in a loop of their own).
 
     One loop over the rows per part, each reading a few arrays and writing one: LLVM
     vectorizes each (the laws' and the rates' too, for a law written as docs/laws.md says) with
     few run-time alias checks and no masked stores. A row reads only its own column, and the
-    temporal-separation law of row i the measurement of the row ahead, so every row gives the
-    bits it would give alone."""
+    temporal-separation law of row i the phase of the row ahead in its run, so every row gives
+    the bits it would give alone."""
     n = state.shape[1]
     for i in range(n):
         cs[1, i], cs[0, i] = poly_sincos(state[S_PSI, i])
@@ -417,8 +428,10 @@ def _closed_loop(F, state, meas, noise, cs, that, p, tables, runs, t, env, measu
         that[0, i], that[1, i] = _assumed_velocity(F, p, state, i)
     for i in range(n if measure else 0):
         _measure(state, noise, meas, i)
+    for i in range(n if evaluate and on(F, "temporal") else 0):
+        _measured_phase(F, meas, p, tables, runs, phase, i)
     for i in range(n if evaluate else 0):
-        _commands(F, state, meas, cs, that, p, tables, runs, t, law, lp, cmd, i)
+        _commands(F, state, meas, cs, that, phase, p, runs, t, law, lp, cmd, i)
     for i in range(n):
         _rates(F, state, meas, cs, cmd, p, t, env, out, i)
     for i in range(n):   # the target's T + W (frozen with a lost UAV): fewer streams a loop
@@ -641,70 +654,72 @@ def _sensor_buffers(rate, latency, on):
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
-def _sense(p, state, t, gnss, track, windows, held, meas, truth, noise, none, streams, lanes):
+def _sense(p, state, t, gnss, track, windows, held, meas, truth, noise, none, streams, span):
     """[sensors]: the laws' relative position = held GNSS fix of the UAV - held target track.
 
     The UAV's inertial position is x_r + x_t, the target's x_t (S_TGTX, S_TGTY); each channel
     is a `sample_and_hold` with its rate, latency and noise (draws seeded per run); target-track
     deliveries in the fault dropout window (`windows`) are lost. gnss, track: per channel the
     ring buffers (stamps (N, cap), values (N, cap, 2), counters (N, 2)); held (2, N, 2);
-    truth, noise (2,) scratch; none (0, 2), no dropout window; the draws are the run's stream:
-    row i's own with ``lanes``, else the block's run's (stream 0), row after row.
+    truth, noise (2,) scratch; none (0, 2), no dropout window; the draws are the run's stream
+    (stream k: the run of rows k span .. (k + 1) span - 1), row after row.
     """
-    for i in range(state.shape[1]):
-        k = i if lanes else 0
-        for c in range(2):
-            noise[c] = normal(streams, k, 0.0, 1.0) if p[P_GNSS_NOISE, i] > 0.0 else 0.0
-        truth[0] = state[S_X, i] + state[S_TGTX, i]
-        truth[1] = state[S_Y, i] + state[S_TGTY, i]
-        sample_and_hold(t, truth, noise, gnss[0][i], gnss[1][i], gnss[2][i], held[0, i],
-                        p[P_GNSS_RATE, i], p[P_GNSS_LATENCY, i], p[P_GNSS_NOISE, i], none)
-        for c in range(2):
-            noise[c] = normal(streams, k, 0.0, 1.0) if p[P_TRACK_NOISE, i] > 0.0 else 0.0
-        truth[0] = state[S_TGTX, i]
-        truth[1] = state[S_TGTY, i]
-        sample_and_hold(t, truth, noise, track[0][i], track[1][i], track[2][i], held[1, i],
-                        p[P_TRACK_RATE, i], p[P_TRACK_LATENCY, i], p[P_TRACK_NOISE, i], windows)
-        meas[0, i] = held[0, i, 0] - held[1, i, 0]
-        meas[1, i] = held[0, i, 1] - held[1, i, 1]
+    for k in range(state.shape[1] // span):
+        for i in range(k * span, (k + 1) * span):
+            for c in range(2):
+                noise[c] = normal(streams, k, 0.0, 1.0) if p[P_GNSS_NOISE, i] > 0.0 else 0.0
+            truth[0] = state[S_X, i] + state[S_TGTX, i]
+            truth[1] = state[S_Y, i] + state[S_TGTY, i]
+            sample_and_hold(t, truth, noise, gnss[0][i], gnss[1][i], gnss[2][i], held[0, i],
+                            p[P_GNSS_RATE, i], p[P_GNSS_LATENCY, i], p[P_GNSS_NOISE, i], none)
+            for c in range(2):
+                noise[c] = normal(streams, k, 0.0, 1.0) if p[P_TRACK_NOISE, i] > 0.0 else 0.0
+            truth[0] = state[S_TGTX, i]
+            truth[1] = state[S_TGTY, i]
+            sample_and_hold(t, truth, noise, track[0][i], track[1][i], track[2][i], held[1, i],
+                            p[P_TRACK_RATE, i], p[P_TRACK_LATENCY, i], p[P_TRACK_NOISE, i], windows)
+            meas[0, i] = held[0, i, 0] - held[1, i, 0]
+            meas[1, i] = held[0, i, 1] - held[1, i, 1]
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
-def _draw_noise(F, p, t, noise, streams, lanes):
+def _draw_noise(F, p, t, noise, streams, span):
     """Measurement noise of one step, N(0, sigma^2) per axis (burst: x gain), from the run's
-    stream: row i's own with ``lanes``, else the block's run's (stream 0), row after row."""
+    stream (stream k: the run of rows k span .. (k + 1) span - 1), row after row."""
     if not on(F, "noise"):
         return                  # sigma = 0 in every run: ``noise`` stays zero, nothing is drawn
-    for i in range(noise.shape[1]):
-        k = i if lanes else 0
-        sigma = p[P_POSITION_NOISE, i]
-        start, end = p[P_NOISE_BURST_START, i], p[P_NOISE_BURST_END, i]
-        if start >= 0.0 and start <= t < end:
-            sigma *= p[P_NOISE_BURST_GAIN, i]
-        noise[0, i] = normal(streams, k, 0.0, sigma) if sigma > 0.0 else 0.0
-        noise[1, i] = normal(streams, k, 0.0, sigma) if sigma > 0.0 else 0.0
+    for k in range(noise.shape[1] // span):
+        for i in range(k * span, (k + 1) * span):
+            sigma = p[P_POSITION_NOISE, i]
+            start, end = p[P_NOISE_BURST_START, i], p[P_NOISE_BURST_END, i]
+            if start >= 0.0 and start <= t < end:
+                sigma *= p[P_NOISE_BURST_GAIN, i]
+            noise[0, i] = normal(streams, k, 0.0, sigma) if sigma > 0.0 else 0.0
+            noise[1, i] = normal(streams, k, 0.0, sigma) if sigma > 0.0 else 0.0
 
 
 #: A block's scratch arrays (rows n): the RK4 slopes and stage state, what the laws see (``that``:
-#: the T of ``_assumed_velocity``) and command, the step's signals, the metrics' running values,
-#: the true T and W per row, the draws dT of T and an evasive target's velocity, which lanes
-#: still run (and a stopped lane's state), the random streams (simulation/streams.py) and the
-#: sensors' scratch. ``tmp`` starts as the state: its components outside ``active`` are never
-#: integrated.
-_Work = namedtuple("_Work", "k1 k2 k3 k4 tmp meas noise cs that cmd sig prev_r tan_half0 half "
-                            "growth step_growth env du vt alive stopped streams truth draw none")
+#: the T of ``_assumed_velocity``; ``phase``: ``_measured_phase``) and command, the step's
+#: signals, the metrics' running values, the true T and W per row, the draws dT of T and an
+#: evasive target's velocity, which rows still run (and a stopped row's state), the random
+#: streams (simulation/streams.py) and the sensors' scratch. ``tmp`` starts as the state: its
+#: components outside ``active`` are never integrated.
+_Work = namedtuple("_Work", "k1 k2 k3 k4 tmp meas noise cs that phase cmd sig prev_r tan_half0 "
+                            "half growth step_growth env du vt alive stopped streams truth draw "
+                            "none")
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _block_start(F, lanes, state, params, law_params, seeds, metrics, b0, b1):
+def _block_start(F, state, params, law_params, seeds, metrics, b0, b1):
     """A block's rows in (component, row) layout and its scratch (``_Work``), for ``_advance``:
-    run b0 alone, its N UAVs as the rows, or with ``lanes`` the single-UAV runs b0 .. b1 - 1,
-    one row each (and the padded rows of ``lane_rows``), of which the first ``kept`` are
-    written back. Also the state components to integrate (``active``) and the block's
+    the N UAVs of each of the runs b0 .. b1 - 1 (one run, or a lane block), a run's rows
+    consecutive, and with one UAV a run the padded rows of ``lane_rows``; the first ``kept``
+    rows are written back. Also the state components to integrate (``active``) and the block's
     decisions, [sensors] with their buffers and the dropout window: run b0's (the same in every
     run of a lane block). Compiled once per set of features, whatever the law."""
-    kept = b1 - b0 if lanes else state.shape[1]    # rows whose results are kept
-    n = lane_rows(kept) if lanes else kept
+    span = state.shape[1]                       # rows of one run: its UAVs
+    kept = (b1 - b0) * span                     # rows whose results are kept
+    n = lane_rows(kept) if span == 1 else kept
     runs = np.empty(n, dtype=np.int64)          # row i is UAV uavs[i] of run runs[i]
     uavs = np.empty(n, dtype=np.int64)
     st = np.empty((S_COUNT, n))
@@ -712,7 +727,8 @@ def _block_start(F, lanes, state, params, law_params, seeds, metrics, b0, b1):
     lp = np.empty((n, law_params.shape[1]))      # (row, K): a law reads its row lp[i]
     m = np.empty((M_COUNT, n))
     for i in range(n):          # element loops, not slice copies: less to compile per law
-        runs[i], uavs[i] = (b0 + min(i, kept - 1), 0) if lanes else (b0, i)
+        r = min(i, kept - 1)                    # a padded row copies the last run
+        runs[i], uavs[i] = b0 + r // span, r % span
         b, u = runs[i], uavs[i]
         for c in range(S_COUNT):
             st[c, i] = state[b, u, c]
@@ -723,15 +739,15 @@ def _block_start(F, lanes, state, params, law_params, seeds, metrics, b0, b1):
         for c in range(M_COUNT):
             m[c, i] = metrics[b, u, c]
     draws = on(F, "noise") or on(F, "uncertainty") or on(F, "sensors")
-    streams = new_streams((n if lanes else 1) if draws else 0)
+    streams = new_streams(n // span if draws else 0)     # one a run
     for k in range(streams[1].shape[0]):
-        seed_stream(streams, k, seeds[runs[k]])
+        seed_stream(streams, k, seeds[runs[k * span]])
     work = _Work(np.zeros_like(st), np.zeros_like(st), np.zeros_like(st), np.zeros_like(st),
                  st.copy(), np.empty((2, n)), np.zeros((2, n)), np.empty((2, n)),
-                 np.empty((2, n)), np.empty((C_COUNT, n)), np.zeros((R_COUNT, n)), np.empty(n),
-                 np.zeros(n), np.zeros(n), np.ones(n), np.empty(n), np.empty((E_COUNT, n)),
-                 np.zeros((2, n)), np.empty((V_COUNT, n)), np.ones(n, dtype=np.bool_),
-                 np.empty((S_COUNT, n)), streams,
+                 np.empty((2, n)), np.empty((2, n)), np.empty((C_COUNT, n)),
+                 np.zeros((R_COUNT, n)), np.empty(n), np.zeros(n), np.zeros(n), np.ones(n),
+                 np.empty(n), np.empty((E_COUNT, n)), np.zeros((2, n)), np.empty((V_COUNT, n)),
+                 np.ones(n, dtype=np.bool_), np.empty((S_COUNT, n)), streams,
                  np.empty(2), np.empty(2), np.zeros((0, 2)))
     work.alive[kept:] = False                   # padded rows (lane_rows)
     # State components with non-zero rates in some row: the lag, roll, airspeed and observer
@@ -788,28 +804,28 @@ def _block_end(F, state, metrics, kept, st, m, runs, uavs, work):
 # compiled caller: Numba links a callee into its caller's module and optimises and emits it
 # there again, about a tenth of a law's compile time each (docs/performance.md).
 @nb.njit(cache=True, error_model="numpy", _nrt=False, nogil=True)
-def _advance(law, F, lanes, st, p, lp, m, runs, tables, dists, work, active, sensors, gnss, track,
-             windows, held, b0, dt, n_steps, record_every, rec, uavs, status, fail):
-    """The step loop of a block (``_block_start``), without reference counting: every array it
-    touches is allocated by the caller. Writes the records, status (0 ok, 1 non-finite) and
-    failure (t, UAV) of the block's runs.
+def _advance(law, F, span, st, p, lp, m, runs, tables, dists, work, active, sensors, gnss, track,
+             windows, held, dt, n_steps, record_every, rec, uavs, status, fail):
+    """The step loop of a block (``_block_start``: runs of ``span`` rows, their UAVs), without
+    reference counting: every array it touches is allocated by the caller. Writes the records,
+    status (0 ok, 1 non-finite) and failure (t, UAV) of the block's runs.
 
-    Each run draws from its own stream, seeded with its seed (one a block of one run, one a
-    lane); the step's decisions (hold, dropout, whether [sensors] and an evasive target are on)
-    are run b0's: a lane block has the same decisions in every run (``lane_eligible``). An
-    evasive target flees the nearest UAV of its run.
+    Each run draws from its own stream, seeded with its seed; the step's decisions (hold,
+    dropout, whether [sensors] and an evasive target are on) are its first row's: a lane block
+    has the same decisions in every run (``lane_eligible``). An evasive target flees the
+    nearest UAV of its run. A run whose state turns non-finite stops, all its UAVs (masked out
+    of the metrics and records); the block's other runs go on.
 
     dists[b]: (n_steps + 1, D_COUNT) per step the wind's change dW (simulation/wind.py) and the
     target velocity's change dV (simulation/target.py) [m/s], or (0, D_COUNT) for a constant
     wind and target: the true T of a step is T + dV - dW, the wind W + dW.
     """
-    (k1, k2, k3, k4, tmp, meas, noise, cs, that, cmd, sig, prev_r, tan_half0, half, growth,
+    (k1, k2, k3, k4, tmp, meas, noise, cs, that, phase, cmd, sig, prev_r, tan_half0, half, growth,
      step_growth, env, du, vt, alive, stopped, streams, truth, draw, none) = work
     n = st.shape[1]
     for i in range(n):
         step_growth[i] = math.exp(p[P_DECAY_RATE, i] * dt)
     evasive = on(F, "evasive") and p[P_EVASIVE_RATE, 0] > 0.0   # the target flees the nearest UAV
-    span = 1 if lanes else n                                    # rows of one run
     for i in range(n):
         vt[V_X, i], vt[V_Y, i] = p[P_EVASIVE_VX, i], p[P_EVASIVE_VY, i]
     hold_steps = int(p[P_HOLD_STEPS, 0]) if on(F, "hold") else 0
@@ -820,16 +836,16 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dists, work, active, sen
     for step in range(n_steps + 1):
         t = step * dt
         for k in range(streams[1].shape[0] if on(F, "uncertainty") else 0):   # k: a run's stream
-            a = p[P_VELOCITY_UNCERTAINTY, k]
-            if a > 0.0 and step % max(int(p[P_UNCERTAINTY_STEPS, k]), 1) == 0:
-                du[0, k] = uniform(streams, k, -a, a)
-                du[1, k] = uniform(streams, k, -a, a)
-        for r0 in range(0, n if evasive else 0, span):      # a target a lane, or the run's
+            a = p[P_VELOCITY_UNCERTAINTY, k * span]
+            if a > 0.0 and step % max(int(p[P_UNCERTAINTY_STEPS, k * span]), 1) == 0:
+                dx, dy = uniform(streams, k, -a, a), uniform(streams, k, -a, a)
+                for i in range(k * span, (k + 1) * span):     # the run's rows
+                    du[0, i], du[1, i] = dx, dy
+        for r0 in range(0, n if evasive else 0, span):      # a target a run
             _evasive_target_step(F, st, p, t, vt, dt, r0, r0 + span)
         for i in range(n if varying or step == 0 else 0):   # else constant over the run
-            k = i if lanes else 0                 # the run's stream (its draws dT)
-            env[E_TX, i] = p[P_TX, i] + du[0, k]
-            env[E_TY, i] = p[P_TY, i] + du[1, k]
+            env[E_TX, i] = p[P_TX, i] + du[0, i]
+            env[E_TY, i] = p[P_TY, i] + du[1, i]
             env[E_WX, i], env[E_WY, i] = p[P_WIND_X, i], p[P_WIND_Y, i]
             if on(F, "world") and dists.shape[1] > 0:
                 b = runs[i]
@@ -845,11 +861,11 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dists, work, active, sen
                    and p[P_DROPOUT_START, 0] <= t < p[P_DROPOUT_END, 0])
         measure = sample and not dropped and not sensors    # else the held or sensed one
         if sensors:
-            _sense(p, st, t, gnss, track, windows, held, meas, truth, draw, none, streams, lanes)
+            _sense(p, st, t, gnss, track, windows, held, meas, truth, draw, none, streams, span)
         elif measure:
-            _draw_noise(F, p, t, noise, streams, lanes)
-        _closed_loop(F, st, meas, noise, cs, that, p, tables, runs, t, env, measure, sample, law,
-                     lp, cmd, k1)
+            _draw_noise(F, p, t, noise, streams, span)
+        _closed_loop(F, st, meas, noise, cs, that, phase, p, tables, runs, t, env, measure, sample,
+                     law, lp, cmd, k1)
         last = step == n_steps - 1
         _record(F, st, meas, cs, cmd, p, tables, runs, t, t + dt, env,
                 record_every > 0 or step == 0, last, half, sig)
@@ -877,8 +893,8 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dists, work, active, sen
         for s in range(3):      # stages 2-4: from st + h k_s at t + h (one inlined stage copy)
             h = dt if s == 2 else 0.5 * dt
             rk4_stage(st, slopes[s], h, tmp, active)
-            _closed_loop(F, tmp, meas, noise, cs, that, p, tables, runs, t + h, env, not hold,
-                         not hold, law, lp, cmd, slopes[s + 1])
+            _closed_loop(F, tmp, meas, noise, cs, that, phase, p, tables, runs, t + h, env,
+                         not hold, not hold, law, lp, cmd, slopes[s + 1])
         rk4_update(st, k1, k2, k3, k4, dt, active)
         for i in range(n if evasive else 0):
             vt[V_X, i], vt[V_Y, i] = vt[V_NEXT_X, i], vt[V_NEXT_Y, i]
@@ -886,24 +902,22 @@ def _advance(law, F, lanes, st, p, lp, m, runs, tables, dists, work, active, sen
             continue
         for i in range(n):
             if alive[i] and not all_finite(st[:, i:i + 1], active):
-                if not lanes:          # the run stops at its first non-finite UAV
-                    status[b0], fail[b0, 0], fail[b0, 1] = 1, t + dt, i
-                    return
-                alive[i] = False       # a lane block: the lane's run stops, the others go on
-                for c in range(S_COUNT):
-                    stopped[c, i] = st[c, i]
-                status[runs[i]], fail[runs[i], 0], fail[runs[i], 1] = 1, t + dt, 0
+                for j in range(i - uavs[i], i - uavs[i] + span):   # the run's rows stop
+                    alive[j] = False
+                    for c in range(S_COUNT):
+                        stopped[c, j] = st[c, j]
+                status[runs[i]], fail[runs[i], 0], fail[runs[i], 1] = 1, t + dt, uavs[i]
         if not alive.any():
             break
 
 
-def lane_blocks(n_runs, threads):
-    """Number B of lane blocks for ``n_runs`` runs (``block_bounds``): about LANES rows each, B
-    a multiple of ``threads`` (one run each if there are no more runs), so that the threads
-    share the rows evenly."""
+def lane_blocks(n_runs, threads, n_uavs=1):
+    """Number B of lane blocks for ``n_runs`` runs of ``n_uavs`` UAVs (``block_bounds``): about
+    LANES rows each, B a multiple of ``threads`` (one run each if there are no more runs), so
+    that the threads share the rows evenly."""
     if n_runs <= threads:
         return n_runs
-    blocks = (n_runs + LANES - 1) // LANES
+    blocks = (n_runs * n_uavs + LANES - 1) // LANES
     return (blocks + threads - 1) // threads * threads
 
 
@@ -934,9 +948,9 @@ def _simulate_blocks(k0, k1, law, features, lanes, blocks, state, params, law_pa
     for k in range(k0, k1):
         b0, b1 = block_bounds(k, blocks, state.shape[0], lanes)
         (kept, st, p, lp, m, runs, uavs, work, active, sensors, gnss, track, windows,
-         held) = _block_start(features, lanes, state, params, law_params, seeds, metrics, b0, b1)
-        _advance(law, features, lanes, st, p, lp, m, runs, tables, dists, work, active, sensors,
-                 gnss, track, windows, held, b0, dt, n_steps, record_every, rec, uavs, status,
+         held) = _block_start(features, state, params, law_params, seeds, metrics, b0, b1)
+        _advance(law, features, state.shape[1], st, p, lp, m, runs, tables, dists, work, active,
+                 sensors, gnss, track, windows, held, dt, n_steps, record_every, rec, uavs, status,
                  fail)
         _block_end(features, state, metrics, kept, st, m, runs, uavs, work)
 
@@ -944,8 +958,8 @@ def _simulate_blocks(k0, k1, law, features, lanes, blocks, state, params, law_pa
 def simulate_tracking_batch(law, features, lanes, blocks, state, params, law_params, tables,
                             dists, seeds, dt, n_steps, record_every, rec, metrics, status, fail):
     """Integrate B independent runs in place, the blocks shared out over the threads
-    (``over_threads``): with ``lanes`` (``lane_eligible``) blocks of about LANES single-UAV
-    runs in lockstep (``block_bounds``), else one run per block.
+    (``over_threads``): with ``lanes`` (``lane_eligible``) blocks of about LANES rows, the UAVs
+    of runs in lockstep (``block_bounds``), else one run per block.
 
     law: the ``HeadingLaw``; law_params (B, K) its parameter rows; features: the parts of the
     closed loop some run uses (``batch_features``); blocks: ``lane_blocks`` with lanes, else B;
@@ -1156,18 +1170,18 @@ def compiled_features(used):
 _BLOCK_DECISIONS = (P_HOLD_STEPS, P_DROPOUT_START, P_DROPOUT_END, P_SENSORS)
 
 
-def lane_eligible(params, n_uavs):
+def lane_eligible(params):
     """True when the runs of a batch (``params`` (B, P_COUNT)) can advance in lockstep, about
-    LANES a block: one UAV per run (a run's rows are its UAVs otherwise); no run with a UAV loss
-    (a UAV number per run, not per row); and the same decisions of a step (hold, dropout window,
-    [sensors] on or off, an evasive target or not) in every run. Noise, velocity uncertainty,
-    the sensors' buffers, an evasive target's velocity and a varying world are per row: each
-    lane draws from its run's own stream and reads its run's series."""
+    LANES rows a block (a run's UAVs its consecutive rows): no run with a UAV loss (a UAV
+    number per run, which ``_uav_active`` reads as the row of a block of one run); and the same
+    decisions of a step (hold, dropout window, [sensors] on or off, an evasive target or not) in
+    every run. Noise, velocity uncertainty, the sensors' buffers, an evasive target's velocity
+    and a varying world are per run: each run draws from its own stream and reads its own
+    series."""
     p = params
     evasive = p[:, P_EVASIVE_RATE] > 0.0
     same = all(np.all(p[:, c] == p[0, c]) for c in _BLOCK_DECISIONS)
-    return n_uavs == 1 and same and np.all(evasive == evasive[0]) and not np.any(
-        p[:, P_LOSS_UAV] >= 0.0)
+    return same and np.all(evasive == evasive[0]) and not np.any(p[:, P_LOSS_UAV] >= 0.0)
 
 
 def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, configs=None,
@@ -1242,8 +1256,8 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, 
     status = np.zeros(n_runs, dtype=np.int64)
     fail = np.full((n_runs, 2), np.nan)
     features = batch_features(params, dists)
-    lanes = lane_eligible(params, n_uav)
-    blocks = lane_blocks(n_runs, nb.get_num_threads()) if lanes else n_runs
+    lanes = lane_eligible(params)
+    blocks = lane_blocks(n_runs, nb.get_num_threads(), n_uav) if lanes else n_runs
     simulate_tracking_batch(law, compiled_features(features), lanes, blocks, state, params,
                             np.ascontiguousarray(law_params), tables, dists,
                             np.ascontiguousarray(seeds, dtype=np.int64), config.dt, n_steps,
