@@ -195,6 +195,42 @@ def test_the_bar_moves_within_a_batch(monkeypatch):
     assert len(updates) == 8
 
 
+def test_horizon_groups_side_by_side_give_the_bits_of_one_call_at_a_time(monkeypatch):
+    # GIVEN thm3.1's cases, whose horizons differ (a kernel call each), simulated on 2 threads
+    # (the groups side by side, one thread each) and on 1 (one call after the other)
+    import numba as nb
+    import tqdm
+
+    if nb.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip(f"this machine gives Numba {nb.config.NUMBA_NUM_THREADS} thread(s)")
+    updates = []
+
+    class Bar:
+        def __init__(self, **kwargs):
+            pass
+
+        def update(self, n):
+            updates.append(n)
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr(tqdm, "tqdm", Bar)
+    nb.set_num_threads(2)
+    try:
+        both = cp.run_campaign(vc.THM31, runs=8, seed=11, progress=True)
+        nb.set_num_threads(1)
+        one = cp.run_campaign(vc.THM31, runs=8, seed=11, progress=False)
+    finally:
+        nb.set_num_threads(nb.config.NUMBA_NUM_THREADS)
+    # THEN every column is bit-identical, and the bar moved once a group, from the workers'
+    # results (a worker thread does not see the campaign's bar), to the total
+    assert len(np.unique(both.columns["horizon_s"])) > 2
+    for k in one.columns:
+        np.testing.assert_array_equal(one.columns[k], both.columns[k])
+    assert len(updates) > 2 and sum(updates) == 8
+
+
 def test_wilson_interval():
     # 5/10: centre 0.5, half-width 1.96 sqrt(0.025 + 0.0096) / 1.384 = 0.2634
     assert cp.wilson_interval(5, 10) == pytest.approx((0.2366, 0.7634), abs=1e-4)

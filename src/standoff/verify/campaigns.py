@@ -25,7 +25,9 @@ probability 1/16, else r0 ~ U[0, 5000] m; clock angle and heading ~ U[-pi, pi).
 
 import math
 import shlex
+from concurrent.futures import ThreadPoolExecutor, as_completed
 
+import numba as nb
 import numpy as np
 from scipy.special import gammainccinv
 
@@ -152,7 +154,8 @@ def simulate_cases(scenario, base_sets, cases, horizons, n_uavs=1, signals=(),
 
     ``scenario`` + ``base_sets`` + ``cases["_mutation"]``: the common configuration
     (``load_scenario``); each case's configuration is ``_case_config`` of it; ``horizons`` (B,)
-    [s]: cases are grouped by horizon, one kernel call per group; the starts are
+    [s]: cases are grouped by horizon, one kernel call per group, the groups shared out over
+    ``numba.get_num_threads()`` threads, one thread each (``_horizon_groups``); the starts are
     ``cases["x"], cases["y"], cases["psi"]`` ((B,) or (B, N)); every run has the seed of the
     scenario's own run. outputs: ``tracking_outputs`` of the batch. recorded: None, or the
     ``signals`` recorded at ``record_rate_hz``: {"t": (T,) [s], name: (T, B, N)} on the longest
@@ -169,14 +172,16 @@ def simulate_cases(scenario, base_sets, cases, horizons, n_uavs=1, signals=(),
     poses = np.stack([np.asarray(cases[k], float).reshape(b, n_uavs) for k in ("x", "y", "psi")],
                      axis=-1)
     seed = tk.run_seeds(base.seed, 1)[0]
-    outputs, recorded = {}, None
-    for d in np.unique(horizons):
-        idx = np.flatnonzero(horizons == d)
+
+    def simulate(d, idx):
         cfg = base.model_copy(update={"duration": float(d), "record_rate_hz": record_rate_hz})
-        res = tk.simulate_tracking(cfg, poses=poses[idx], record=bool(signals),
-                                   seeds=np.full(idx.size, seed, dtype=np.int64),
-                                   configs=[configs[i] for i in idx], decay_metric=False,
-                                   running_stats=running_stats)
+        return cfg, tk.simulate_tracking(cfg, poses=poses[idx], record=bool(signals),
+                                         seeds=np.full(idx.size, seed, dtype=np.int64),
+                                         configs=[configs[i] for i in idx], decay_metric=False,
+                                         running_stats=running_stats)
+
+    outputs, recorded = {}, None
+    for idx, cfg, res in _horizon_groups(simulate, horizons, n_uavs):
         for k, v in tracking_outputs(res).items():
             outputs.setdefault(k, np.empty((b,) + v.shape[1:]))[idx] = v
         cases_done(idx.size)
@@ -188,6 +193,29 @@ def simulate_cases(scenario, base_sets, cases, horizons, n_uavs=1, signals=(),
             for k in signals:
                 recorded[k][:res[k].shape[0], idx] = res[k]
     return outputs, recorded
+
+
+def _horizon_groups(simulate, horizons, n_uavs):
+    """Yield (idx, *simulate(d, idx)) for each horizon d's cases idx, as they finish: the groups
+    run side by side, one thread each (``numba.get_num_threads()`` threads in all), the costliest
+    (rows x horizon) first. A group of a few cases fills one thread's lane block at most, and
+    a campaign's groups are often of a few cases (thm5.1: 1.6 a group at 100 cases), so that
+    one kernel call at a time left a core idle. Each run gives the same bits on any thread."""
+    groups = [np.flatnonzero(horizons == d) for d in np.unique(horizons)]
+    groups.sort(key=lambda idx: -idx.size * n_uavs * horizons[idx[0]])
+    threads = nb.get_num_threads()
+
+    def one(idx):
+        nb.set_num_threads(1)
+        return (idx, *simulate(horizons[idx[0]], idx))
+
+    if threads <= 1 or len(groups) <= 1:        # one call at a time, on every thread
+        for idx in groups:
+            yield (idx, *simulate(horizons[idx[0]], idx))
+        return
+    with ThreadPoolExecutor(threads) as pool:
+        for future in as_completed([pool.submit(one, idx) for idx in groups]):
+            yield future.result()
 
 
 def _nonfinite(outputs):
