@@ -231,6 +231,35 @@ def test_horizon_groups_side_by_side_give_the_bits_of_one_call_at_a_time(monkeyp
     assert len(updates) > 2 and sum(updates) == 8
 
 
+def test_an_error_in_one_horizon_group_cancels_the_groups_not_started():
+    # GIVEN 8 horizon groups on 2 threads, the costliest (first) of which fails at once
+    import threading
+    import time
+
+    import numba as nb
+
+    if nb.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip(f"this machine gives Numba {nb.config.NUMBA_NUM_THREADS} thread(s)")
+    started, lock = [], threading.Lock()
+
+    def simulate(d, idx):
+        with lock:
+            started.append(d)
+        if d == 8.0:
+            raise RuntimeError("group 8 failed")
+        time.sleep(0.3)
+        return None, None
+
+    nb.set_num_threads(2)
+    try:
+        with pytest.raises(RuntimeError, match="group 8"):
+            list(vc._horizon_groups(simulate, np.arange(1.0, 9.0), 1))
+    finally:
+        nb.set_num_threads(nb.config.NUMBA_NUM_THREADS)
+    # THEN the error comes out, and the groups still queued never ran
+    assert started[0] == 8.0 and len(started) <= 4
+
+
 def test_wilson_interval():
     # 5/10: centre 0.5, half-width 1.96 sqrt(0.025 + 0.0096) / 1.384 = 0.2634
     assert cp.wilson_interval(5, 10) == pytest.approx((0.2366, 0.7634), abs=1e-4)

@@ -213,9 +213,12 @@ def _horizon_groups(simulate, horizons, n_uavs):
         for idx in groups:
             yield (idx, *simulate(horizons[idx[0]], idx))
         return
-    with ThreadPoolExecutor(threads) as pool:
+    pool = ThreadPoolExecutor(threads)
+    try:
         for future in as_completed([pool.submit(one, idx) for idx in groups]):
             yield future.result()
+    finally:        # on an error or Ctrl-C, only the calls under way are waited for
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _nonfinite(outputs):
