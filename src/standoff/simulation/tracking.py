@@ -643,12 +643,13 @@ def _count_crossings(F, prev_r, sig, p, alive, m):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _sensor_buffers(rate, latency, on):
+def _sensor_buffers(rate, latency, sensed):
     """Ring buffers of one sensor channel for the block's rows (models/sensors.py), each as long
-    as the longest any row needs (row i's rate[i] [Hz] and latency[i] [s]); minimal when off."""
+    as the longest any row needs (row i's rate[i] [Hz] and latency[i] [s]); minimal when the
+    block has no [sensors] (``sensed`` False)."""
     n = rate.shape[0]
     cap = 1
-    for i in range(n if on else 0):
+    for i in range(n if sensed else 0):
         cap = max(cap, sensor_capacity(rate[i], latency[i]))
     return np.full((n, cap), np.nan), np.zeros((n, cap, 2)), np.zeros((n, 2), dtype=np.int64)
 
