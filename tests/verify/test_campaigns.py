@@ -247,7 +247,7 @@ def test_an_error_in_one_horizon_group_cancels_the_groups_not_started():
             started.append(d)
         if d == 8.0:
             raise RuntimeError("group 8 failed")
-        time.sleep(0.3)
+        time.sleep(1.0)      # long beside the main thread's cancel, so that the bound holds
         return None, None
 
     nb.set_num_threads(2)

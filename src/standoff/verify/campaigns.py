@@ -205,17 +205,19 @@ def _horizon_groups(simulate, horizons, n_uavs):
     groups.sort(key=lambda idx: -idx.size * n_uavs * horizons[idx[0]])
     threads = nb.get_num_threads()
 
-    def one(idx):
-        nb.set_num_threads(1)
+    def call(idx):
         return (idx, *simulate(horizons[idx[0]], idx))
 
+    def on_one_thread(idx):
+        nb.set_num_threads(1)
+        return call(idx)
+
     if threads <= 1 or len(groups) <= 1:        # one call at a time, on every thread
-        for idx in groups:
-            yield (idx, *simulate(horizons[idx[0]], idx))
+        yield from map(call, groups)
         return
     pool = ThreadPoolExecutor(threads)
     try:
-        for future in as_completed([pool.submit(one, idx) for idx in groups]):
+        for future in as_completed([pool.submit(on_one_thread, idx) for idx in groups]):
             yield future.result()
     finally:        # on an error or Ctrl-C, only the calls under way are waited for
         pool.shutdown(wait=True, cancel_futures=True)
