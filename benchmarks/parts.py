@@ -48,10 +48,10 @@ def _rates(F, st, meas, cs, cmd, p, env, out, reps):
 
 
 @nb.njit(error_model="numpy")
-def _stage(F, st, meas, noise, cs, that, p, tables, runs, env, law, lp, cmd, out, reps):
+def _stage(F, st, meas, noise, cs, that, phase, p, tables, runs, env, law, lp, cmd, out, reps):
     for r in range(reps):
-        tk._closed_loop(F, st, meas, noise, cs, that, p, tables, runs, 0.0, env, False, True, law,
-                        lp, cmd, out)
+        tk._closed_loop(F, st, meas, noise, cs, that, phase, p, tables, runs, 0.0, env, False, True,
+                        law, lp, cmd, out)
 
 
 @nb.njit(error_model="numpy")
@@ -97,6 +97,7 @@ def main():
     st[tk.S_AIRSPEED] = p[tk.P_AIRSPEED]
     tables, runs = np.zeros((n, 1)), np.arange(n)
     meas, noise, cs, that = st[:2].copy(), np.zeros((2, n)), np.empty((2, n)), np.empty((2, n))
+    phase = np.empty((2, n))
     cmd, env = np.empty((tk.C_COUNT, n)), np.zeros((tk.E_COUNT, n))
     env[tk.E_TX], env[tk.E_TY] = p[tk.P_TX], p[tk.P_TY]
     sig, m = np.zeros((tk.R_COUNT, n)), np.zeros((tk.M_COUNT, n))
@@ -110,7 +111,8 @@ def main():
         "sincos": (_sincos, (st, cs)),
         "laws": (_laws, (F, st, meas, cs, that, p, tables, runs, law, lp, cmd)),
         "rates": (_rates, (F, st, meas, cs, cmd, p, env, out)),
-        "stage": (_stage, (F, st, meas, noise, cs, that, p, tables, runs, env, law, lp, cmd, out)),
+        "stage": (_stage, (F, st, meas, noise, cs, that, phase, p, tables, runs, env, law, lp, cmd,
+                           out)),
         "record": (_record, (F, st, meas, cs, cmd, p, tables, runs, env, half, sig)),
         "metrics": (_metrics, (F, sig, half, p, tan_half0, growth, alive, m)),
         "rk4_and_guard": (_rk4, (st, k1, k2, k3, k4, tmp, active)),
