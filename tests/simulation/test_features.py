@@ -298,12 +298,18 @@ def _sensed_formation(b):
             "noise.velocity_uncertainty": 0.5 * (b % 4)}
 
 
+def _losing_a_uav(b):
+    return {"faults.uav_loss": {"uav": b % 3, "time": 2.0 + 0.1 * b} if b % 4 else None,
+            "noise.position_noise_std": 0.5 * (b % 3)}
+
+
 @pytest.mark.parametrize("changes", [
     lambda b: {"control.laws.saturated.gain": 0.1 + 0.01 * b,
                "world.target_velocity": (0.2 * (b % 7), 0.1 * (b % 3))},
     _noisy,              # each run's draws, UAV after UAV, from its own stream
     _sensed_formation,   # sensor buffers per UAV, their noise from the run's stream
     _evading_noisy,      # a target a run, fleeing the nearest of its run's UAVs
+    _losing_a_uav,       # a UAV a run lost at its own time, or none: the chain re-links
 ])
 def test_lanes_of_multi_uav_runs_give_every_run_the_bits_it_has_alone(changes):
     # GIVEN 90 runs of ch5.s1 (3 UAVs, temporal separation: a follower reads the UAV ahead of
@@ -339,22 +345,32 @@ def test_lanes_of_multi_uav_runs_give_every_run_the_bits_it_has_alone(changes):
     ok = batch.status == 0
     m = batch.metrics
     assert np.all(m["max_airspeed_m_s"][ok, 1:] > m["min_airspeed_m_s"][ok, 1:])
+    if changes is _losing_a_uav:    # a lost UAV counts its steps until its loss, the others all
+        for b in np.flatnonzero(ok):
+            expected = np.full(3, float(sc.n_steps))
+            if (loss := configs[b].faults.uav_loss) is not None:
+                expected[loss.uav] = loss.time / sc.dt
+            assert np.all(np.abs(m["steps"][b] - expected) <= 1.0), b
 
 
-@pytest.mark.parametrize("change, alike", [
-    ({"control.control_rate_hz": 20.0}, True),               # another hold
-    ({"faults.dropout": {"start": 0.3, "end": 0.4}}, True),  # another dropout window
-    ({"sensors": {"gnss_rate_hz": 5.0}}, True),              # sensors on in one run
-    ({"target": {"motion": "evasive", "velocity": [4.0, 0.0], "max_turn_rate": 0.1}}, True),
-    ({"faults.uav_loss": {"uav": 0, "time": 0.5}}, False),   # a UAV number per run
+@pytest.mark.parametrize("change", [
+    {"control.control_rate_hz": 20.0},               # another hold
+    {"faults.dropout": {"start": 0.3, "end": 0.4}},  # another dropout window
+    {"sensors": {"gnss_rate_hz": 5.0}},              # sensors on in one run
+    {"target": {"motion": "evasive", "velocity": [4.0, 0.0], "max_turn_rate": 0.1}},
 ])
-def test_a_batch_whose_runs_decide_a_step_apart_or_lose_a_uav_is_not_laned(change, alike):
+def test_a_batch_whose_runs_decide_a_step_apart_is_not_laned(change):
     # A block takes its step's decisions (hold, dropout, sensors and an evasive target on or
-    # off) from its first run, and a UAV loss is a UAV number per run: runs that differ there
-    # each run alone. Runs that all make the same other decision are laned (``alike``) unless
-    # the decision is a loss.
+    # off) from its first run: runs that differ there each run alone. Runs that all make the
+    # same decision are laned.
     sc = load_scenario("ch3.s1", ["duration=1.0"])
     rows = np.stack([tk.parameter_row(sc), tk.parameter_row(replace(sc, change))])
     assert tk.lane_eligible(rows[[0, 0]])
     assert not tk.lane_eligible(rows)
-    assert tk.lane_eligible(rows[[1, 1]]) == alike
+    assert tk.lane_eligible(rows[[1, 1]])
+
+
+def test_a_uav_loss_is_per_run_so_runs_with_and_without_one_are_laned():
+    sc = load_scenario("ch3.s1", ["duration=1.0"])
+    lost = replace(sc, {"faults.uav_loss": {"uav": 0, "time": 0.5}})
+    assert tk.lane_eligible(np.stack([tk.parameter_row(sc), tk.parameter_row(lost)]))

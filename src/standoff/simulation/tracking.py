@@ -29,9 +29,9 @@ Fixed-step RK4; the laws are evaluated at every RK4 stage (the continuous-time c
 the thesis's analysis) or, with ``hold_steps`` > 0, sampled every ``hold_steps`` steps and held
 (zero-order hold). Runs are independent (blocks of runs shared out over threads,
 simulation/threads.py) and every random draw is made inside the run from its own seed
-(simulation/streams.py), so a run does not depend on its batch. Single-UAV runs advance LANES
-at a time in lockstep, each lane drawing from its own stream, unless a part keeps a state per
-run or the runs decide a step apart (``lane_eligible``).
+(simulation/streams.py), so a run does not depend on its batch. Runs advance about LANES rows
+(UAVs) at a time in lockstep, each run drawing from its own stream, unless the runs decide a
+step apart (``lane_eligible``).
 
 Array layout (named indices below, never bare numbers):
 state (B, N, S_COUNT), params (B, P_COUNT), law parameter rows (B, K), tau tables (B, n_table),
@@ -117,7 +117,7 @@ P_DROPOUT_END = 28        # sensor dropout end [s]
 P_NOISE_BURST_START = 29  # noise burst start [s]; < 0: none
 P_NOISE_BURST_END = 30    # noise burst end [s]
 P_NOISE_BURST_GAIN = 31   # noise std multiplier during the burst [-]
-P_LOSS_UAV = 32           # index of a UAV lost mid-run; < 0: none
+P_LOSS_UAV = 32           # index of a UAV lost mid-run; < 0: none (in a block: its row)
 P_LOSS_TIME = 33          # time of the loss [s]
 P_STALE_START = 34        # stale-estimate fault start [s] (observer (3.28) frozen); < 0: none
 P_STALE_END = 35          # stale-estimate fault end [s]
@@ -223,7 +223,8 @@ LANE_WIDTH = 8
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _uav_active(F, p, i, t):
-    """False once UAV i is lost (fault injection); a lost UAV keeps its last state."""
+    """False once row i's UAV is lost (fault injection; ``_block_start`` turns the run's
+    ``P_LOSS_UAV`` into the block row of its lost UAV); a lost UAV keeps its last state."""
     return not (on(F, "loss") and p[P_LOSS_UAV, i] == i and t >= p[P_LOSS_TIME, i])
 
 
@@ -735,6 +736,8 @@ def _block_start(F, state, params, law_params, seeds, metrics, b0, b1):
             st[c, i] = state[b, u, c]
         for c in range(P_COUNT):
             p[c, i] = params[b, c]
+        if params[b, P_LOSS_UAV] >= 0.0:        # the run's lost UAV as a row of the block
+            p[P_LOSS_UAV, i] = i - u + params[b, P_LOSS_UAV]
         for c in range(law_params.shape[1]):
             lp[i, c] = law_params[b, c]
         for c in range(M_COUNT):
@@ -1173,16 +1176,15 @@ _BLOCK_DECISIONS = (P_HOLD_STEPS, P_DROPOUT_START, P_DROPOUT_END, P_SENSORS)
 
 def lane_eligible(params):
     """True when the runs of a batch (``params`` (B, P_COUNT)) can advance in lockstep, about
-    LANES rows a block (a run's UAVs its consecutive rows): no run with a UAV loss (a UAV
-    number per run, which ``_uav_active`` reads as the row of a block of one run); and the same
-    decisions of a step (hold, dropout window, [sensors] on or off, an evasive target or not) in
-    every run. Noise, velocity uncertainty, the sensors' buffers, an evasive target's velocity
-    and a varying world are per run: each run draws from its own stream and reads its own
-    series."""
+    LANES rows a block (a run's UAVs its consecutive rows): the same decisions of a step (hold,
+    dropout window, [sensors] on or off, an evasive target or not) in every run. Noise,
+    velocity uncertainty, the sensors' buffers, an evasive target's velocity, a UAV loss and a
+    varying world are per run: each run draws from its own stream, reads its own series and
+    loses its own UAV at its own time."""
     p = params
     evasive = p[:, P_EVASIVE_RATE] > 0.0
     same = all(np.all(p[:, c] == p[0, c]) for c in _BLOCK_DECISIONS)
-    return same and np.all(evasive == evasive[0]) and not np.any(p[:, P_LOSS_UAV] >= 0.0)
+    return same and np.all(evasive == evasive[0])
 
 
 def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, configs=None,
