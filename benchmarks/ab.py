@@ -18,9 +18,11 @@ import argparse
 import json
 import os
 import statistics
+import subprocess
+import sys
 from pathlib import Path
 
-from standoff.bench.worktree import run_python, worktree
+from standoff.bench.worktree import last_error_line, run_python, worktree
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -54,7 +56,10 @@ print(json.dumps(out))
 
 
 def _probe(tree, law, runs, threads, scenario, sets):
-    out = run_python(tree, ["-c", PROBE, law, str(runs), scenario, json.dumps(sets)], threads)
+    try:
+        out = run_python(tree, ["-c", PROBE, law, str(runs), scenario, json.dumps(sets)], threads)
+    except subprocess.CalledProcessError as err:
+        sys.exit(f"ab.py: the workload does not run on {tree}: {last_error_line(err)}")
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 

@@ -101,9 +101,8 @@ def _previous(rev, tree, commit, sc, poses, workdir, name):
         kernel = _kernel_rows(tree, poses.shape[0])
         whole = _whole_process(poses, sc.n_steps, workdir, name, tree)
     except subprocess.CalledProcessError as err:
-        last = (err.stderr or "").strip().splitlines()[-1:] or ["no output"]
         raise InputError(f"--against {rev}: the lattice workload does not run on {commit[:12]}: "
-                         f"{last[0]}") from None
+                         f"{worktree.last_error_line(err)}") from None
     return {"kernel": kernel, "whole_process": whole}
 
 

@@ -77,3 +77,8 @@ def run_python(tree, args, threads=None):
         env["NUMBA_NUM_THREADS"] = str(threads)
     return subprocess.run([sys.executable, *args], env=env, cwd=tree, capture_output=True,
                           text=True, check=True)
+
+
+def last_error_line(err):
+    """The last line a failed ``run_python`` wrote to stderr (a traceback's error line)."""
+    return ((err.stderr or "").strip().splitlines()[-1:] or ["no output"])[0]
