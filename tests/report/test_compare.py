@@ -7,8 +7,8 @@ import numpy as np
 
 from standoff.cli import main
 from standoff.report.compare import (COLUMNS, THREAT_COLUMNS, LawRuns, best_laws,
-                                     draw_initial_poses, fly_law, law_scenario, quantile,
-                                     summary_row)
+                                     distance_figure, draw_initial_poses, fly_law, law_scenario,
+                                     quantile, summary_row)
 from standoff.scenarios.registry import load_scenario
 
 SHORT = ["duration=20.0"]          # 2 000 RK4 steps: enough to exercise every column
@@ -123,3 +123,35 @@ def test_threat_statistics_by_hand():
     assert row["exposure_fraction"] == 2 / 3 and row["exposure_time_median_s"] == 4.0
     assert row["started_inside"] == 1 and row["entered_from_outside"] == 1
     assert row["exposure_of_exposed_median_s"] == 4.0       # order statistic of {4, 6}
+
+
+def test_the_distance_figure_has_a_panel_per_law_and_their_median_errors_on_a_log_axis():
+    # GIVEN three laws over 3 runs: a, all finite; b, run 1 non-finite; c, none finite
+    import matplotlib.pyplot as plt
+
+    sc = load_scenario("ch3.s1")
+    rd = sc.guidance.standoff_radius
+    t = np.arange(4.0)
+    d = rd + np.array([[900.0, 300.0, -200.0], [90.0, 30.0, -20.0], [9.0, 3.0, -2.0],
+                       [0.9, 0.3, -0.2]])[:, :, None]                      # (T, B, N)
+    b_d = d.copy()
+    b_d[:, 1] = np.nan
+
+    def law(name, distance, status):
+        return LawRuns(name, sc, np.array(status), [None] * 3, t, distance, distance, distance)
+
+    runs = [law("a", d, [0, 0, 0]), law("b", b_d, [0, 1, 0]), law("c", d * np.nan, [1, 1, 1])]
+    fig = distance_figure(runs)
+    try:
+        *panels, err = fig.axes
+        assert [ax.get_title() for ax in panels] == ["a", "b", "c"]
+        assert err.get_yscale() == "log"
+        # THEN the error axis has a line for each law with a finite run: the median over the
+        # finite runs of |r - r_d| at each instant (a: 300, 30, 3, 0.3; b: 550, 55, 5.5, 0.55)
+        assert [line.get_label() for line in err.lines] == ["a", "b"]
+        np.testing.assert_allclose(err.lines[0].get_ydata(), [300.0, 30.0, 3.0, 0.3])
+        np.testing.assert_allclose(err.lines[1].get_ydata(), [550.0, 55.0, 5.5, 0.55])
+        assert err.get_ylim() == (0.1, 1000.0)                  # whole decades around them
+        assert "no finite run" in [x.get_text() for x in panels[2].texts]
+    finally:
+        plt.close(fig)

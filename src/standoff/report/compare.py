@@ -7,7 +7,8 @@ scenario's own law. Outputs in ``--out``:
 - ``comparison.csv``: one row per law, ``COLUMNS`` (+ ``THREAT_COLUMNS`` for a scenario with a
   threat zone, chapter 4);
 - ``comparison.md``: the table and, from the measured values, which law is best in each column;
-- ``distance.png`` (median and 5-95 % band of the distance for every law on one axis),
+- ``distance.png`` (a panel per law: median and 5-95 % band of the distance; below, every
+  law's median |r - r_d| on a log axis),
   ``trajectories.png`` (one typical run per law, in the target's frame), ``compare.gif`` (every
   law flying the first start).
 
@@ -298,32 +299,72 @@ def save_png(fig, path):
     atomic_write_bytes(path, buf.getvalue())
 
 
+#: Line styles of the laws on a shared axis, with their colours: medians that coincide stay
+#: visible.
+LINE_STYLES = ("-", "--", "-.", ":")
+
+
 def plot_distance(all_runs, path):
-    """Distance against time for every law on one axis: median and 5-95 % band [m]."""
+    """``distance_figure`` as a PNG at ``path``."""
     import matplotlib.pyplot as plt
 
     from .figures import STYLE
 
     with plt.rc_context(STYLE):
-        fig, ax = plt.subplots()
+        fig = distance_figure(all_runs)
         try:
-            for k, runs in enumerate(all_runs):
-                if not (runs.status == STATUS_OK).any():
-                    continue
-                med, lo, hi = _band(runs.distance, runs.t)
-                ax.plot(runs.t, med, color=f"C{k}", label=f"{runs.law} (median)")
-                ax.fill_between(runs.t, lo, hi, color=f"C{k}", alpha=0.15, linewidth=0)
-            rd = all_runs[0].scenario.guidance.standoff_radius
-            ax.axhline(rd, color="k", linestyle=":", linewidth=1, label="r_d")
-            ax.set_xlabel("time [s]")
-            ax.set_ylabel("distance to target [m]")
-            ax.set_title(f"{all_runs[0].scenario.id}: distance, median and 5-95 % band "
-                         f"over {all_runs[0].status.size} runs")
-            ax.legend(loc="upper right")
-            fig.tight_layout()
             save_png(fig, path)
         finally:
             plt.close(fig)
+
+
+def distance_figure(all_runs):
+    """Distance against time [m]. Top row, a panel per law: its median and 5-95 % band, the other
+    laws' medians in grey. Bottom: every law's median |r - r_d| on a log axis (the convergence
+    rate as a slope, the error floor as a level). The caller closes the figure."""
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
+
+    n = len(all_runs)
+    sc = all_runs[0].scenario
+    rd = sc.guidance.standoff_radius
+    bands = [_band(runs.distance, runs.t) if (runs.status == STATUS_OK).any() else None
+             for runs in all_runs]
+    fig = plt.figure(figsize=(max(6.4, 2.6 * n), 6.2))
+    grid = fig.add_gridspec(2, n, height_ratios=(1.0, 1.1))
+    top = [fig.add_subplot(grid[0, 0])]
+    top += [fig.add_subplot(grid[0, k], sharex=top[0], sharey=top[0]) for k in range(1, n)]
+    err = fig.add_subplot(grid[1, :], sharex=top[0])
+    for k, (ax, runs, band) in enumerate(zip(top, all_runs, bands)):
+        for j, other in enumerate(bands):
+            if other is not None and j != k:
+                ax.plot(all_runs[j].t, other[0], color="0.7", linewidth=0.8)
+        ax.axhline(rd, color="k", linestyle=":", linewidth=1)
+        ax.set_title(runs.law)
+        ax.set_xlabel("time [s]")
+        if k:
+            ax.tick_params(labelleft=False)
+        if band is None:
+            ax.text(0.5, 0.5, "no finite run", transform=ax.transAxes, ha="center")
+            continue
+        med, lo, hi = band
+        ax.fill_between(runs.t, lo, hi, color=f"C{k}", alpha=0.25, linewidth=0)
+        ax.plot(runs.t, med, color=f"C{k}")
+        err.plot(runs.t, _band(np.abs(runs.distance - rd), runs.t)[0], color=f"C{k}",
+                 linestyle=LINE_STYLES[k % len(LINE_STYLES)], label=runs.law)
+    top[0].set_ylabel("distance r [m]")
+    err.set_yscale("log")
+    lo, hi = err.get_ylim()                             # whole decades, labelled, and no more
+    err.set_ylim(10.0 ** math.floor(math.log10(lo)), 10.0 ** math.ceil(math.log10(hi)))
+    err.yaxis.set_minor_formatter(NullFormatter())
+    err.set_xlabel("time [s]")
+    err.set_ylabel("median |r - r_d| [m]")
+    if err.lines:
+        err.legend(loc="upper right", ncol=min(n, 5))
+    fig.suptitle(f"{sc.id}: distance over {all_runs[0].status.size} runs, median and 5-95 % "
+                 f"band\n(grey: the other laws' medians; dotted: r_d = {rd:g} m)")
+    fig.tight_layout()
+    return fig
 
 
 def plot_trajectories(all_runs, path):
