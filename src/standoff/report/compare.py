@@ -9,8 +9,8 @@ scenario's own law. Outputs in ``--out``:
 - ``comparison.md``: the table and, from the measured values, which law is best in each column;
 - ``distance.png`` (a panel per law: median and 5-95 % band of the distance; below, every
   law's median |r - r_d| on a log axis),
-  ``trajectories.png`` (one typical run per law, in the target's frame), ``compare.gif`` (every
-  law flying the first start).
+  ``trajectories.png`` (one typical run per law, in the target's frame, on one scale),
+  ``compare.gif`` (every law flying the first start).
 
 Statistics (``summary_row``): over the runs that stayed finite, pooling the UAVs of a
 multi-UAV scenario. Quantiles are order statistics (NumPy's ``inverted_cdf``: a value that
@@ -367,31 +367,46 @@ def distance_figure(all_runs):
     return fig
 
 
+def _frame_span(rd, xs, ys):
+    """Half-width [m] of a square view of the target's frame that holds the orbit of radius
+    ``rd`` and the finite samples ``xs``, ``ys``."""
+    keep = np.isfinite(xs) & np.isfinite(ys)
+    return max(1.2 * rd, float(np.abs(xs[keep]).max(initial=0)),
+               float(np.abs(ys[keep]).max(initial=0))) * 1.05
+
+
 def plot_trajectories(all_runs, path):
-    """One typical run per law (``typical_run``) in the target's frame [m]."""
+    """One typical run per law (``typical_run``) in the target's frame, on the same scale in
+    every panel [m]."""
     import matplotlib.pyplot as plt
 
     from .figures import STYLE
 
     n = len(all_runs)
     with plt.rc_context(STYLE):
-        fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.4), squeeze=False)
+        fig, axes = plt.subplots(1, n, figsize=(max(6.4, 3.2 * n), 4.2), squeeze=False,
+                                 sharex=True, sharey=True, layout="constrained")
         try:
             rd = all_runs[0].scenario.guidance.standoff_radius
             circle = np.linspace(0.0, 2 * math.pi, 361)
+            xs, ys = [np.zeros(0)], [np.zeros(0)]
             for k, (ax, runs) in enumerate(zip(axes[0], all_runs)):
                 b = typical_run(runs)
                 ax.plot(rd * np.cos(circle), rd * np.sin(circle), "k:", linewidth=1)
                 if b is not None:
-                    ax.plot(runs.x_r[:, b, 0], runs.y_r[:, b, 0], color=f"C{k}")
-                    ax.plot(runs.x_r[0, b, 0], runs.y_r[0, b, 0], "o", color=f"C{k}", ms=4)
+                    ax.plot(runs.x_r[:, b], runs.y_r[:, b], color=f"C{k}")
+                    ax.plot(runs.x_r[0, b], runs.y_r[0, b], "o", color=f"C{k}", ms=4)
+                    xs.append(runs.x_r[:, b].ravel())
+                    ys.append(runs.y_r[:, b].ravel())
                 ax.set_title(f"{runs.law}" + ("" if b is None else f" (run {b})"))
-                ax.set_aspect("equal", adjustable="datalim")
+                ax.set_aspect("equal")
                 ax.set_xlabel("x_r [m]")
+            span = _frame_span(rd, np.concatenate(xs), np.concatenate(ys))
+            axes[0][0].set_xlim(-span, span)
+            axes[0][0].set_ylim(-span, span)
             axes[0][0].set_ylabel("y_r [m]")
             fig.suptitle(f"{all_runs[0].scenario.id}: a typical run per law (median final "
-                         "distance error), target frame")
-            fig.tight_layout()
+                         "distance error)\nevery UAV, in the target's frame, on one scale")
             save_png(fig, path)
         finally:
             plt.close(fig)
@@ -412,11 +427,8 @@ def animate_first_start(all_runs, path):
         try:
             circle = np.linspace(0.0, 2 * math.pi, 361)
             ax.plot(rd * np.cos(circle), rd * np.sin(circle), "k:", linewidth=1)
-            xs = np.concatenate([r.x_r[:, 0, 0] for r in all_runs])
-            ys = np.concatenate([r.y_r[:, 0, 0] for r in all_runs])
-            keep = np.isfinite(xs) & np.isfinite(ys)
-            span = max(1.2 * rd, float(np.abs(xs[keep]).max(initial=0)),
-                       float(np.abs(ys[keep]).max(initial=0))) * 1.05
+            span = _frame_span(rd, np.concatenate([r.x_r[:, 0, 0] for r in all_runs]),
+                               np.concatenate([r.y_r[:, 0, 0] for r in all_runs]))
             ax.set_xlim(-span, span)
             ax.set_ylim(-span, span)
             ax.set_aspect("equal")
