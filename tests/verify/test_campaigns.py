@@ -267,6 +267,22 @@ def test_wilson_interval():
     assert cp.wilson_interval(0, 10) == pytest.approx((0.0, 0.2775), abs=1e-4)
 
 
+@pytest.mark.parametrize("margins", [
+    1.0 - 1e-12 * np.arange(64),           # thm3.1 at 64 cases: every case holds by ~1
+    np.array([-3.0, -2.5, 0.5]),           # violations
+    np.zeros(5),                           # all on the threshold
+])
+def test_the_margin_histogram_keeps_the_threshold_on_its_axis_and_every_case_in_a_bin(margins):
+    from standoff.verify.records import margin_bin_edges
+
+    edges = margin_bin_edges(margins)
+    counts, _ = np.histogram(margins, bins=edges)
+    assert edges[0] <= 0.0 <= edges[-1] and edges[-1] > edges[0]
+    assert counts.sum() == margins.size and 10 <= counts.size <= 60
+    if margins.min() > 0.5:     # margins that all but coincide: one bar a tenth of the axis wide
+        assert counts[-1] == margins.size and edges[-1] - edges[-2] == pytest.approx(0.1)
+
+
 def test_unavailable_campaign_is_reported():
     c = dataclasses.replace(vc.THM31, unavailable="needs a kernel this build lacks")
     with pytest.raises(ValueError, match="unavailable"):

@@ -71,6 +71,14 @@ def counts_text(r):
     return text
 
 
+def margin_bin_edges(margins):
+    """Bin edges of the margin histogram: 10 to 60 equal bins from min(0, margins) to
+    max(0, margins), so that the threshold 0 is on the axis and margins that all but coincide
+    (a claim that holds by the same margin in every case) fill one visible bar, not a sliver."""
+    lo, hi = min(0.0, float(margins.min())), max(0.0, float(margins.max()))
+    return np.linspace(lo, hi if hi > lo else lo + 1.0, min(60, max(10, margins.size // 10)) + 1)
+
+
 def write_histogram(result, path):
     """Histogram PNG of the campaign's margins (0 = the claim's threshold)."""
     import matplotlib
@@ -82,7 +90,7 @@ def write_histogram(result, path):
     m = m[np.isfinite(m)]
     fig, ax = plt.subplots(figsize=(6.0, 3.6))
     if m.size:
-        ax.hist(m, bins=min(60, max(10, m.size // 10)), color="C0")
+        ax.hist(m, bins=margin_bin_edges(m), color="C0")
     ax.axvline(0.0, color="C3", ls="--", label="threshold (held: margin >= 0)")
     ax.set_xlabel(result.campaign.margin_label)
     ax.set_ylabel("cases")
