@@ -353,7 +353,9 @@ def distance_figure(all_runs):
         err.plot(runs.t, _band(np.abs(runs.distance - rd), runs.t)[0], color=f"C{k}",
                  linestyle=LINE_STYLES[k % len(LINE_STYLES)], label=runs.law)
     top[0].set_ylabel("distance r [m]")
-    err.set_yscale("log")
+    with warnings.catch_warnings():     # errors of exactly 0 have no place on it: left out
+        warnings.simplefilter("ignore", UserWarning)
+        err.set_yscale("log")
     lo, hi = err.get_ylim()                             # whole decades, labelled, and no more
     err.set_ylim(10.0 ** math.floor(math.log10(lo)), 10.0 ** math.ceil(math.log10(hi)))
     err.yaxis.set_minor_formatter(NullFormatter())
