@@ -279,8 +279,18 @@ def test_the_margin_histogram_keeps_the_threshold_on_its_axis_and_every_case_in_
     counts, _ = np.histogram(margins, bins=edges)
     assert edges[0] <= 0.0 <= edges[-1] and edges[-1] > edges[0]
     assert counts.sum() == margins.size and 10 <= counts.size <= 60
-    if margins.min() > 0.5:     # margins that all but coincide: one bar a tenth of the axis wide
-        assert counts[-1] == margins.size and edges[-1] - edges[-2] == pytest.approx(0.1)
+    if margins.min() > 0.5:     # margins that all but coincide: one bar 1/60 of the axis wide
+        assert counts[-1] == margins.size and edges[-1] - edges[-2] == pytest.approx(1 / 60)
+
+
+def test_margins_far_from_the_threshold_keep_their_own_bins():
+    # ch4.optimal at 100 cases: margins in [0.015, 0.03] s get 10 bins of their own width
+    from standoff.verify.records import margin_bin_edges
+
+    margins = np.linspace(0.015, 0.03, 100)
+    edges = margin_bin_edges(margins)
+    assert edges[0] == 0.0 and edges[-1] == pytest.approx(0.03)
+    assert np.diff(edges) == pytest.approx(np.full(20, 0.0015))
 
 
 def test_unavailable_campaign_is_reported():

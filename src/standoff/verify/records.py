@@ -3,6 +3,7 @@ margin histograms. Imported by ``verify.cli`` (lazily, inside the command) and `
 """
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -72,11 +73,15 @@ def counts_text(r):
 
 
 def margin_bin_edges(margins):
-    """Bin edges of the margin histogram: 10 to 60 equal bins from min(0, margins) to
-    max(0, margins), so that the threshold 0 is on the axis and margins that all but coincide
-    (a claim that holds by the same margin in every case) fill one visible bar, not a sliver."""
+    """Bin edges of the margin histogram, from min(0, margins) to max(0, margins), so that the
+    threshold 0 is on the axis: the data's own 10 to 60 bins (one per 10 cases) where at most
+    60 bins reach 0, else 60 equal bins (margins that all but coincide, e.g. a claim that holds
+    by the same margin in every case, then fill one visible bar, not a sliver)."""
     lo, hi = min(0.0, float(margins.min())), max(0.0, float(margins.max()))
-    return np.linspace(lo, hi if hi > lo else lo + 1.0, min(60, max(10, margins.size // 10)) + 1)
+    hi = hi if hi > lo else lo + 1.0
+    width = max(float(np.ptp(margins)) / min(60, max(10, margins.size // 10)), (hi - lo) / 60)
+    bins = math.ceil((hi - lo) / width - 1e-9)          # 1e-9: round-off adds no bin
+    return np.linspace(lo, hi, min(60, bins) + 1)
 
 
 def write_histogram(result, path):
