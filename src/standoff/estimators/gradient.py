@@ -27,12 +27,11 @@ import numpy as np
 
 from ..numerics import R_EPSILON, gufunc_twin
 
-#: Status of a gradient estimate.
+#: Status of a gradient estimate: ok; ill-conditioned (the rank-1 solution); degenerate
+#: (followers coincident with the leader).
 GRADIENT_OK = 0
 GRADIENT_ILL_CONDITIONED = 1
 GRADIENT_DEGENERATE = 2
-GRADIENT_STATUS_NAMES = {GRADIENT_OK: "ok", GRADIENT_ILL_CONDITIONED: "ill-conditioned (rank-1)",
-                         GRADIENT_DEGENERATE: "degenerate (coincident UAVs)"}
 #: Reciprocal condition number lambda_min/lambda_max of P^T P below which the rank-1
 #: minimum-norm solution is used: at 1e-8 the LS solution would amplify reading errors by
 #: 1e4 across the formation's thin direction, far beyond any useful estimate.

@@ -744,11 +744,6 @@ TABLE51_RATIO = 0.2 * 400.0 * 20.0 / (20.0 + 6.0) ** 2   # w_max r_d v0 / (v0 + 
 REGION_R0_MAX = 2000.0
 
 
-def region_ratio(max_heading_rate, airspeed, target_speed, standoff_radius):
-    """w_max r_d v0 / (v0 + |T|)^2 [-]; (3.7) holds iff it is >= 4."""
-    return max_heading_rate * standoff_radius * airspeed / (airspeed + target_speed) ** 2
-
-
 def _region_draw(rng, n):
     ratio = rng.uniform(0.5, 6.0, n)
     speed = rng.uniform(0.0, 10.0, n)
