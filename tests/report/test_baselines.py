@@ -38,4 +38,7 @@ def test_section_has_the_three_campaigns_and_quotes_the_measured_table(small, tm
     assert all(ln.count("/1, ") == len(laws) for ln in sweep)
     assert (tmp_path / "baselines" / "speed_sweep.png").stat().st_size > 0
     assert "<h2>Baselines</h2>" in page and "<table>" in page
-    assert "<a href='baselines/ch3.s1/compare.gif'>" in page
+    assert '<a href="baselines/ch3.s1/compare.gif">' in page
+    # the markdown's emphasis, code and lists are HTML, not literal marks
+    assert "<strong>ch3.s1</strong>" in page and "<code>converged</code>" in page
+    assert "**" not in page and "<li>" in page

@@ -13,7 +13,6 @@ Outputs in ``OUT/baselines/<campaign>/`` (the files of ``standoff compare``) and
 ``OUT/baselines/speed_sweep.png``.
 """
 
-import html
 import math
 
 from ..analysis.tracking import required_heading_rate
@@ -207,29 +206,8 @@ def baselines_section(out_dir, args):
     return text, _html(text)
 
 
-def _html(markdown):
-    """A plain HTML rendering of the section's markdown: headings, tables, images, text."""
-    out, table = [], []
-    for line in markdown.splitlines() + [""]:
-        if line.startswith("|"):
-            if not set(line) <= set("|-"):
-                table.append([html.escape(c.strip().replace("\\|", "|"))
-                              for c in line.strip("|").split(" | ")])
-            continue
-        if table:
-            out.append("<table>" + "".join("<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>"
-                                           for r in table) + "</table>")
-            table = []
-        if line.startswith("#"):
-            level = len(line) - len(line.lstrip("#"))
-            out.append(f"<h{level}>{html.escape(line.lstrip('# '))}</h{level}>")
-        elif line.startswith("!["):
-            alt, src = line[2:].split("](", 1)
-            src = html.escape(src.rstrip(")"))
-            out.append(f"<figure><img src='{src}' alt='{html.escape(alt)}'></figure>")
-        elif line.startswith("[") and "](" in line:
-            text, href = line[1:].split("](", 1)
-            out.append(f"<p><a href='{html.escape(href.rstrip(')'))}'>{html.escape(text)}</a></p>")
-        elif line.strip():
-            out.append(f"<p>{html.escape(line)}</p>")
-    return "\n".join(out)
+def _html(text):
+    """The section's markdown as HTML: Python-Markdown with its tables extension."""
+    import markdown
+
+    return markdown.markdown(text, extensions=["tables"])
