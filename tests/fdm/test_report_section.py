@@ -22,3 +22,17 @@ def test_a_limit_cycle_against_the_bank_limit_is_named():
     v = verdict(SC, _u(final_distance_error_m=22.5, settle_time_s=None, bank_limited_fraction=0.36))
     assert v.startswith("kinematic does not predict it")
     assert "bank-limited 36 %" in v and "tail error 22.5 m" in v and "settles at — vs 118 s" in v
+
+
+def test_without_the_extra_the_section_says_so_in_html(monkeypatch):
+    # its markdown goes through Python-Markdown: the backticks are code, not literal marks
+    from standoff.fdm import jsbsim_flight
+    from standoff.report.fdm_section import fdm_section
+
+    def missing():
+        raise jsbsim_flight.FdmExtraMissing("pip install 'standoff[fdm]'")
+    monkeypatch.setattr(jsbsim_flight, "require_extra", missing)
+    text, page = fdm_section(None, None)
+    assert "Not run: pip install 'standoff[fdm]'" in text
+    assert page.startswith("<h2>6-DOF: the laws on a JSBSim J3Cub")
+    assert "<code>fdm.*</code>" in page and "`" not in page

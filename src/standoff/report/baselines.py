@@ -21,7 +21,7 @@ from ..scenarios.registry import load_scenario
 from .compare import (HIGHER_IS_BETTER, LOWER_IS_BETTER, THESIS, best_laws, best_lines, compare,
                       format_value, markdown_table, non_convergence_lines, save_png,
                       table_columns)
-from .reproduce import add_section
+from .reproduce import add_section, markdown_html
 
 #: The laws of issue 12, in table order; the ones not registered in this build are skipped.
 WANTED_LAWS = (THESIS, "npfg", "l1", "lvf", "gvf")
@@ -203,11 +203,5 @@ def baselines_section(out_dir, args):
                      + " ".join(b[2:] + "." for b in beaten) if beaten
                      else "no baseline beats the thesis's law in any column.") + "\n")
     text = "\n".join(md) + "\n"
-    return text, _html(text)
+    return text, markdown_html(text)
 
-
-def _html(text):
-    """The section's markdown as HTML: Python-Markdown with its tables extension."""
-    import markdown
-
-    return markdown.markdown(text, extensions=["tables"])

@@ -7,9 +7,7 @@ A row's verdict says whether the kinematic model predicts the 6-DOF flight: tail
 counts as agreeing); otherwise the reason found (a flight limited by the bank, a late settle).
 """
 
-import html
-
-from .reproduce import add_section
+from .reproduce import add_section, markdown_html
 
 #: |tail error 6-DOF - kinematic| <= this fraction of r_d: the kinematic model predicts the tail.
 PREDICTS_TAIL = 0.01
@@ -86,13 +84,13 @@ def fdm_section(out_dir, args):
     try:
         require_extra()
     except FdmExtraMissing as err:
-        return head + f"\nNot run: {err}\n", f"<h2>6-DOF</h2><p>Not run: {html.escape(str(err))}</p>"
+        text = head + f"\nNot run: {err}\n"
+        return text, markdown_html(text)
     cols = ["scenario", "law", "tail 6-DOF [m]", "tail kinematic [m]", "settle 6-DOF [s]",
             "settle kinematic [s]", "trajectory RMS diff. [m]", "k5 [1/s]",
             "trajectory RMS diff. with k5 [m]", "bank-limited",
             "real time ×", "verdict"]
     md = [head, "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    rows_html = []
     for sid, law, run_, note in _rows(out_dir, args.only):
         if run_ is None:
             cells = [sid, law] + ["—"] * (len(cols) - 3) + [note]
@@ -108,9 +106,5 @@ def fdm_section(out_dir, args):
                      verdict(sc, u)]
         print(f"6-DOF: {sid} {law}: {cells[-1]}", flush=True)
         md.append("| " + " | ".join(cells) + " |")
-        rows_html.append("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>")
-    h = ("<h2>6-DOF: the laws on a JSBSim J3Cub against the kinematic prediction</h2><p>"
-         + html.escape(head.split("\n\n", 1)[1]) + "</p><table><tr>"
-         + "".join(f"<th>{html.escape(c)}</th>" for c in cols) + "</tr>" + "".join(rows_html)
-         + "</table>")
-    return "\n".join(md) + "\n", h
+    text = "\n".join(md) + "\n"
+    return text, markdown_html(text)

@@ -126,6 +126,13 @@ def _scenario_section(sid, srun, cres):
     return "\n".join(md), h
 
 
+def markdown_html(text):
+    """A section's markdown as HTML: Python-Markdown with its tables extension."""
+    import markdown
+
+    return markdown.markdown(text, extensions=["tables"])
+
+
 def _html_page(body):
     css = ("body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}"
            "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:4px 8px;"

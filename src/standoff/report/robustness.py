@@ -21,9 +21,9 @@ text comes from those tables. Outputs in ``OUT/robustness/<panel>/<case>/`` (the
 from dataclasses import dataclass
 
 from ..scenarios.registry import load_scenario
-from .baselines import _html, available_laws
+from .baselines import available_laws
 from .compare import THESIS, best_laws, compare, format_value, save_png
-from .reproduce import add_section
+from .reproduce import add_section, markdown_html
 
 BASE = "ch3.s4"
 RUNS, SEED, DURATION = 16, 1, 200.0
@@ -209,5 +209,5 @@ def robustness_section(out_dir, args):
             md.append(f"- **{law}**: median {cells[0]}; 95th percentile {cells[1]}.")
         md.append("")
     text = "\n".join(md) + "\n"
-    return text, _html(text)
+    return text, markdown_html(text)
 
