@@ -83,8 +83,8 @@ def main():
                                              + ":LAW", 1, a.threads, a.scenario, a.sets))
     med = {name: {key: statistics.median(r[key] for r in rows) for key in rows[0]}
            for name, rows in res.items()}
-    report = {"rev": a.rev, "scenario": a.scenario, "sets": a.sets, "repeats": a.repeats, "runs": a.runs,
-              "threads": a.threads or "all",
+    report = {"rev": a.rev, "scenario": a.scenario, "sets": a.sets, "repeats": a.repeats,
+              "runs": a.runs, "threads": a.threads or "all",
               "median": med,
               "single_ratio_this_over_rev": med["this"]["single_ms"] / med["other"]["single_ms"],
               "batch_throughput_ratio_this_over_rev": (med["this"]["batch_steps_per_s"]

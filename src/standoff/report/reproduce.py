@@ -138,7 +138,8 @@ def _html_page(body):
            "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:4px 8px;"
            "font-size:90%;vertical-align:top}tr.ok td:last-child{color:#070}tr.bad td:last-child"
            "{color:#a00;font-weight:bold}.figs{display:flex;flex-wrap:wrap}figure{width:48%;margin:"
-           "0.5%}figure img{width:100%}figcaption{font-size:85%}.warn{color:#a60}p img{max-width:100%}")
+           "0.5%}figure img{width:100%}figcaption{font-size:85%}.warn{color:#a60}"
+           "p img{max-width:100%}")
     return (f"<!doctype html><html><head><meta charset='utf-8'><title>standoff report</title>"
             f"<style>{css}</style></head><body>{body}</body></html>\n")
 
