@@ -152,6 +152,9 @@ def test_the_distance_figure_has_a_panel_per_law_and_their_median_errors_on_a_lo
         np.testing.assert_allclose(err.lines[0].get_ydata(), [300.0, 30.0, 3.0, 0.3])
         np.testing.assert_allclose(err.lines[1].get_ydata(), [550.0, 55.0, 5.5, 0.55])
         assert err.get_ylim() == (0.1, 1000.0)                  # whole decades around them
+        fig.canvas.draw()                                       # labelled in plain numbers
+        assert [t.get_text() for t in err.get_yticklabels()
+                if 0.1 <= t.get_position()[1] <= 1000.0] == ["0.1", "1", "10", "100", "1000"]
         assert "no finite run" in [x.get_text() for x in panels[2].texts]
     finally:
         plt.close(fig)

@@ -70,7 +70,7 @@ def plot_speed_sweep(sweep, laws, path):
     """Final distance error median and converged fraction against |T| / v0, one line per law."""
     import matplotlib.pyplot as plt
 
-    from .figures import STYLE
+    from .figures import STYLE, plain_log_labels
 
     with plt.rc_context(STYLE):
         fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10.0, 3.8))
@@ -83,6 +83,7 @@ def plot_speed_sweep(sweep, laws, path):
                              "o-", color=f"C{k}", label=law)
                 ax2.plot(x, [r["converged"] / r["runs"] for _, r in pts], "o-", color=f"C{k}",
                          label=law)
+            plain_log_labels(ax1.yaxis)
             ax1.set_xlabel("|T| / v0")
             ax1.set_ylabel(f"final distance error, median [m] (floor {ERROR_FLOOR_M:g})")
             ax2.set_xlabel("|T| / v0")

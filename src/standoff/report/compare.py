@@ -325,6 +325,8 @@ def distance_figure(all_runs):
     import matplotlib.pyplot as plt
     from matplotlib.ticker import NullFormatter
 
+    from .figures import PlainLogFormatter
+
     n = len(all_runs)
     sc = all_runs[0].scenario
     rd = sc.guidance.standoff_radius
@@ -358,6 +360,7 @@ def distance_figure(all_runs):
         err.set_yscale("log")
     lo, hi = err.get_ylim()                             # whole decades, labelled, and no more
     err.set_ylim(10.0 ** math.floor(math.log10(lo)), 10.0 ** math.ceil(math.log10(hi)))
+    err.yaxis.set_major_formatter(PlainLogFormatter())
     err.yaxis.set_minor_formatter(NullFormatter())
     err.set_xlabel("time [s]")
     err.set_ylabel("median |r - r_d| [m]")

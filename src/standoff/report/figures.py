@@ -14,6 +14,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import LogFormatterSciNotation  # noqa: E402
 
 from ..fileio import atomic_write_bytes  # noqa: E402
 from ..scenarios.schema import Figure  # noqa: E402
@@ -22,6 +23,29 @@ PLOTS = {}
 STYLE = {"figure.figsize": (6.4, 4.2), "figure.dpi": 110, "savefig.dpi": 150, "axes.grid": True,
          "grid.alpha": 0.3, "font.size": 10, "axes.titlesize": 10, "legend.fontsize": 8,
          "lines.linewidth": 1.3}
+
+
+#: A log axis whose view lies within these bounds is labelled in plain numbers.
+PLAIN_LOG_RANGE = (1e-3, 1e4)
+
+
+class PlainLogFormatter(LogFormatterSciNotation):
+    """Matplotlib's log-axis labels (the same ticks labelled: every decade, and the minor ticks
+    2, 3, 4, 6 when the view spans few decades), written "0.5", "2", "30" rather than
+    "5 x 10^-1", "2 x 10^0", "3 x 10^1" when the axis's view lies within ``PLAIN_LOG_RANGE``."""
+
+    def __call__(self, x, pos=None):
+        label = super().__call__(x, pos)
+        lo, hi = sorted(self.axis.get_view_interval())
+        if label and PLAIN_LOG_RANGE[0] <= lo and hi <= PLAIN_LOG_RANGE[1]:
+            return f"{x:g}"
+        return label
+
+
+def plain_log_labels(axis):
+    """Label a log ``axis`` (``ax.yaxis``) with ``PlainLogFormatter``, major and minor ticks."""
+    axis.set_major_formatter(PlainLogFormatter())
+    axis.set_minor_formatter(PlainLogFormatter())
 
 
 def plot_kind(name):

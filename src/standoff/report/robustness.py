@@ -108,7 +108,7 @@ def plot_panel(panel, results, laws, path):
     """Tail distance error median and 95th percentile per case, one line per law."""
     import matplotlib.pyplot as plt
 
-    from .figures import STYLE
+    from .figures import STYLE, plain_log_labels
 
     labels = [label for label, _ in results]
     with plt.rc_context(STYLE):
@@ -118,6 +118,7 @@ def plot_panel(panel, results, laws, path):
                 for k, law in enumerate(laws):
                     y = [max({r["law"]: r for r in rows}[law][column], 1e-6) for _, rows in results]
                     ax.semilogy(range(len(labels)), y, "o-", color=f"C{k}", label=law)
+                plain_log_labels(ax.yaxis)
                 ax.set_xticks(range(len(labels)), labels, rotation=30, ha="right")
                 ax.set_ylabel(f"tail distance error, {what} [m]")
             axes[1].legend()
