@@ -243,6 +243,13 @@ def test_search_can_beat_a_suboptimal_path():
     assert res0.best.exposure_time == pytest.approx(constant_turn, abs=1e-5)
     # the best profile, replayed by this file's integrator, ends on the boundary
     assert _replay(res.best, r0, g0) == pytest.approx(R_T, abs=1e-6)
+    # its one switch is where the turn meets the radial line: heading = bearing from the target
+    (t_switch,) = res.best.switch_times
+    assert t_switch == res.best.durations[0]
+    x, y, psi = _arc_step(np.array([r0]), np.array([0.0]), np.array([PI - g0]), np.array([W]),
+                          V0, t_switch)
+    off_radial = (psi[0] - math.atan2(y[0], x[0]) + PI) % (2.0 * PI) - PI
+    assert abs(off_radial) < W * 10.0 * EXPOSURE_TOLERANCE
 
 
 def test_search_on_a_boundary_entry_returns_the_single_arc():
