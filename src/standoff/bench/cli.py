@@ -8,7 +8,7 @@ from ..errors import InputError
 
 
 def cmd_bench(args):
-    from .core import _fmt, run_all
+    from .core import run_all
 
     log = (lambda *a: None) if args.json else print
     if args.rounds is not None and args.rounds < 1:
@@ -17,18 +17,11 @@ def cmd_bench(args):
         option = f"--against {args.against}" if args.against else f"--rounds {args.rounds}"
         raise InputError(f"{option}: only with --lattice (the workload measured side by side)")
     if args.lattice:
-        from .lattice import bench_lattice
+        from .lattice import bench_lattice, lattice_table
 
         out = bench_lattice(against=args.against, rounds=args.rounds)
-        log(_fmt(out))
-        for key in ("c_reference", "whole_process"):
-            log(f"  {key}: {out[key]}")
-        for row in out["kernel"]:
-            log(f"  kernel: {row}")
-        if "previous" in out:
-            log(f"  previous ({out['previous']['commit'][:12]}): {out['previous']}")
-            log("  kernel / previous kernel, per thread count: "
-                + ", ".join(f"{r:.3f}" for r in out["kernel_over_previous"]))
+        for line in lattice_table(out):
+            log(line)
     else:
         out = run_all(quick=args.quick, log=log)
     if args.json:

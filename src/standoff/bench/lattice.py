@@ -164,3 +164,43 @@ def bench_lattice(n_runs=1000, numpy_runs=20, against=None, rounds=None):
         out["whole_process_over_previous"] = (whole["steps_per_s"]
                                               / previous["whole_process"]["steps_per_s"])
     return out
+
+
+def lattice_table(out):
+    """``bench_lattice``'s result as text lines: one row per peer (steps/s, seconds, the ratio to
+    the C reference measured in the same run, the mean tail error), then the agreement."""
+    c_ref = out["c_reference"]
+    rows = [("C reference (scalar, one core)", c_ref)] if c_ref else []
+
+    def measured(label, side):
+        rows.extend((f"{label}kernel, {k['threads']} thread{'s' if k['threads'] > 1 else ''}",
+                     k) for k in side["kernel"])
+        rows.append((f"{label}standoff mc, whole process", side["whole_process"]))
+
+    measured("", out)
+    if "previous" in out:
+        measured(f"{out['previous']['commit'][:12]} ", out["previous"])
+    rows.append(("NumPy RK4", {"steps_per_s": out["numpy_rk4_steps_per_s"]}))
+    load = " ".join(f"{v:.2f}" for v in out["load_average"])
+    w = max(len(label) for label, _ in rows)
+    lines = [f"{out['workload']}; each row the fastest of {out['rounds']} round(s); "
+             f"load average {load}",
+             f"  {'':{w}s} {'steps/s':>9s} {'seconds':>8s} {'x C':>6s}  mean tail error [m]"]
+    for label, row in rows:
+        ratio = f"{row['steps_per_s'] / c_ref['steps_per_s']:6.2f}" if c_ref else f"{'-':>6s}"
+        secs = f"{row['seconds']:8.3f}" if "seconds" in row else f"{'-':>8s}"
+        error = f"{row['mean_tail_error_m']:.10g}" if "mean_tail_error_m" in row else "-"
+        lines.append(f"  {label:{w}s} {row['steps_per_s']:9.3g} {secs} {ratio}  {error}")
+    if c_ref:
+        lines.append(f"  mean tail error, standoff mc against the C reference: "
+                     f"{out['tail_error_relative_difference']:.2g} relative")
+    else:
+        lines.append("  no C compiler (or no benchmarks/ch3_reference.c): the C reference and the "
+                     "ratios to it are left out")
+    if "previous" in out:
+        threads = ", ".join(str(k["threads"]) for k in out["kernel"])
+        lines.append(f"  this tree over {out['previous']['commit'][:12]}: kernel "
+                     + ", ".join(f"{r:.3f}" for r in out["kernel_over_previous"])
+                     + f" ({threads} threads), whole process "
+                     f"{out['whole_process_over_previous']:.3f}")
+    return lines
