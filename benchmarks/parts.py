@@ -8,8 +8,10 @@ guard) is called ``--reps`` times in a compiled loop on one block of ``--rows`` 
 (``bench.lattice``), one thread, with ch3.s1's parts (the decay metric of Lemma 3.3 on; off
 with ``--no-decay``). Prints one JSON object: ns per lane of each part (best of 5) and the
 step they add up to, 4 stages + record + metrics + RK4, to set against
-``standoff bench --lattice``'s kernel rate. The inputs repeat, so a part runs with its data in
-cache and at its throughput, not at the latency of a chain of steps.
+``standoff bench --lattice``'s kernel rate, and the largest difference of the laws part's
+commands from the law's own (``HeadingLaw.evaluate`` on the same observations: 0). The
+inputs repeat, so a part runs with its data in cache and at its throughput, not at the latency
+of a chain of steps.
 """
 
 import argparse
@@ -34,10 +36,10 @@ def _sincos(st, cs, reps):
 
 
 @nb.njit(error_model="numpy")
-def _laws(F, st, meas, cs, that, p, tables, runs, law, lp, cmd, reps):
+def _laws(F, st, meas, cs, that, phase, p, runs, law, lp, cmd, reps):
     for r in range(reps):
         for i in range(st.shape[1]):
-            tk._commands(F, st, meas, cs, that, p, tables, runs, 0.0, law, lp, cmd, i)
+            tk._commands(F, st, meas, cs, that, phase, p, runs, 0.0, law, lp, cmd, i)
 
 
 @nb.njit(error_model="numpy")
@@ -109,7 +111,7 @@ def main():
     nb.set_num_threads(1)
     parts = {
         "sincos": (_sincos, (st, cs)),
-        "laws": (_laws, (F, st, meas, cs, that, p, tables, runs, law, lp, cmd)),
+        "laws": (_laws, (F, st, meas, cs, that, phase, p, runs, law, lp, cmd)),
         "rates": (_rates, (F, st, meas, cs, cmd, p, env, out)),
         "stage": (_stage, (F, st, meas, noise, cs, that, phase, p, tables, runs, env, law, lp, cmd,
                            out)),
@@ -127,8 +129,17 @@ def main():
             best = min(best, time.perf_counter() - t0)
         ns[name] = 1e9 * best / (a.reps * n)
     step = 4 * ns["stage"] + ns["record"] + ns["metrics"] + ns["rk4_and_guard"]
+    _laws(*parts["laws"][1], 1)         # the laws part's commands, against the law's own
+    expected = law.evaluate(lp[0], x_r=meas[0], y_r=meas[1], heading=st[tk.S_PSI],
+                            cos_heading=cs[0], sin_heading=cs[1], airspeed=p[tk.P_AIRSPEED],
+                            velocity_x=p[tk.P_TX_ASSUMED], velocity_y=p[tk.P_TY_ASSUMED],
+                            time=0.0, standoff_radius=p[tk.P_STANDOFF_RADIUS],
+                            max_heading_rate=p[tk.P_MAX_HEADING_RATE],
+                            threat_radius=p[tk.P_THREAT_RADIUS])
+    error = float(np.max(np.abs(cmd[tk.C_HEADING_RATE] - expected)))
     print(json.dumps({"rows": n, "features": sorted(F.names), "ns_per_lane": ns,
-                      "step_ns_per_lane": step, "steps_per_s_one_thread": 1e9 / step}, indent=2))
+                      "step_ns_per_lane": step, "steps_per_s_one_thread": 1e9 / step,
+                      "laws_max_abs_difference_rad": error}, indent=2))
 
 
 if __name__ == "__main__":

@@ -20,11 +20,11 @@ PACKED = re.compile(r"\bv(?:mul|add|sub|div)pd\s[^\n]*%[yz]mm")
 def _lane_loop(row_function):
     """A loop over the rows of a lane block calling ``row_function``, compiled afresh."""
     if row_function == "commands":
-        def loop(F, st, meas, cs, p, tables, runs, law, lp, cmd, env, out):
+        def loop(F, st, meas, cs, p, phase, runs, law, lp, cmd, env, out):
             for i in range(st.shape[1]):   # no observer: ``that`` (cs here) is not read
-                tk._commands(F, st, meas, cs, cs, p, tables, runs, 0.0, law, lp, cmd, i)
+                tk._commands(F, st, meas, cs, cs, phase, p, runs, 0.0, law, lp, cmd, i)
     else:
-        def loop(F, st, meas, cs, p, tables, runs, law, lp, cmd, env, out):
+        def loop(F, st, meas, cs, p, phase, runs, law, lp, cmd, env, out):
             for i in range(st.shape[1]):
                 tk._rates(F, st, meas, cs, cmd, p, 0.0, env, out, i)
     return nb.njit(error_model="numpy", _nrt=False)(loop)
@@ -36,7 +36,7 @@ def test_the_lane_loops_of_the_saturated_law_compile_to_packed_arithmetic(row_fu
     n = 16
     law = heading_law("saturated")
     args = (Features(["decay"]), np.zeros((tk.S_COUNT, n)), np.ones((2, n)),
-            np.ones((2, n)), np.ones((tk.P_COUNT, n)), np.zeros((n, 1)),
+            np.ones((2, n)), np.ones((tk.P_COUNT, n)), np.zeros((2, n)),
             np.zeros(n, dtype=np.int64), law, np.full((n, 1), 0.2), np.ones((tk.C_COUNT, n)),
             np.zeros((tk.E_COUNT, n)), np.zeros((tk.S_COUNT, n)))
     loop = _lane_loop(row_function)
