@@ -39,6 +39,7 @@ def test_each_peer_is_a_row_with_its_ratio_to_the_c_reference():
     assert _row(lines, "kernel, 2 threads")[-4:] == ["1e+07", "3.000", "5.00", "1.5"]
     assert _row(lines, "standoff mc")[-4:] == ["6e+06", "5.000", "3.00", "1.5"]
     assert _row(lines, "NumPy RK4")[-4:] == ["1e+05", "-", "0.05", "-"]
+    assert "  kernel scaling, 2 threads over 1: 2.50x" in lines           # 1e7 / 4e6
     assert lines[-1].endswith("C reference: 2e-12 relative")
 
 

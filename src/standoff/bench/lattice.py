@@ -168,7 +168,8 @@ def bench_lattice(n_runs=1000, numpy_runs=20, against=None, rounds=None):
 
 def lattice_table(out):
     """``bench_lattice``'s result as text lines: one row per peer (steps/s, seconds, the ratio to
-    the C reference measured in the same run, the mean tail error), then the agreement."""
+    the C reference measured in the same run, the mean tail error), then the kernel's scaling
+    over threads and the agreement."""
     c_ref = out["c_reference"]
     rows = [("C reference (scalar, one core)", c_ref)] if c_ref else []
 
@@ -191,6 +192,9 @@ def lattice_table(out):
         secs = f"{row['seconds']:8.3f}" if "seconds" in row else f"{'-':>8s}"
         error = f"{row['mean_tail_error_m']:.10g}" if "mean_tail_error_m" in row else "-"
         lines.append(f"  {label:{w}s} {row['steps_per_s']:9.3g} {secs} {ratio}  {error}")
+    one = out["kernel"][0]
+    lines += [f"  kernel scaling, {k['threads']} threads over {one['threads']}: "
+              f"{k['steps_per_s'] / one['steps_per_s']:.2f}x" for k in out["kernel"][1:]]
     if c_ref:
         lines.append(f"  mean tail error, standoff mc against the C reference: "
                      f"{out['tail_error_relative_difference']:.2g} relative")
