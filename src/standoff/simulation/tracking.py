@@ -283,15 +283,25 @@ def _commands(F, state, meas, cs, that, phase, p, runs, t, law, lp, cmd, i):
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
-def _measured_phase(F, meas, p, tables, runs, phase, i):
-    """Row i's temporal phase tau (5.4) and distance r at its measured position, into
-    ``phase[:, i]``, when it flies the temporal-separation law (5.8)-(5.9): once a stage, read
-    by row i's law and by the follower behind it (the same bits it would compute itself; the
-    UAVs of a run share its direction and table ``tables[runs[i]]``)."""
+def _clock_angle(F, meas, p, phase, i):
+    """Row i's clock angle theta at its measured position [rad] (in the frame of its direction)
+    into ``phase[0, i]``, when it flies the temporal-separation law (5.8)-(5.9): the argument
+    of ``_measured_phase``."""
     if on(F, "temporal") and p[P_AIRSPEED_LAW, i] == AIRSPEED_TEMPORAL:
-        theta = math.atan2(p[P_DIRECTION, i] * meas[1, i], meas[0, i])
-        phase[0, i] = temporal_phase(theta, tables[runs[i]])
-        phase[1, i] = hypot(meas[0, i], meas[1, i])     # glibc's hypot, bit for bit
+        phase[0, i] = math.atan2(p[P_DIRECTION, i] * meas[1, i], meas[0, i])
+
+
+@nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
+def _measured_phase(F, p, tables, runs, phase, i):
+    """Row i's temporal phase tau (5.4) at its measured position, of its clock angle in
+    ``phase[0, i]`` (``_clock_angle``), into ``phase[0, i]``, when it flies the
+    temporal-separation law (5.8)-(5.9): once a stage, read with the distance ``phase[1, i]``
+    by row i's law and by the follower behind it (the same bits it would compute itself; the
+    UAVs of a run share its direction and table ``tables[runs[i]]``). The clock angle (libm's
+    atan2), the phase and the distance are three loops: in one loop they took 37-39 ns a lane
+    a stage on ch5.s1's lanes, in three 26-29 (the distance's alone is vectorized)."""
+    if on(F, "temporal") and p[P_AIRSPEED_LAW, i] == AIRSPEED_TEMPORAL:
+        phase[0, i] = temporal_phase(phase[0, i], tables[runs[i]])
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False)
@@ -430,7 +440,11 @@ def _closed_loop(F, state, meas, noise, cs, that, phase, p, tables, runs, t, env
     for i in range(n if measure else 0):
         _measure(state, noise, meas, i)
     for i in range(n if evaluate and on(F, "temporal") else 0):
-        _measured_phase(F, meas, p, tables, runs, phase, i)
+        _clock_angle(F, meas, p, phase, i)
+    for i in range(n if evaluate and on(F, "temporal") else 0):
+        _measured_phase(F, p, tables, runs, phase, i)
+    for i in range(n if evaluate and on(F, "temporal") else 0):   # a row's measured distance
+        phase[1, i] = hypot(meas[0, i], meas[1, i])               # glibc's hypot, bit for bit
     for i in range(n if evaluate else 0):
         _commands(F, state, meas, cs, that, phase, p, runs, t, law, lp, cmd, i)
     for i in range(n):
@@ -497,13 +511,15 @@ def _record(F, state, meas, cs, cmd, p, tables, runs, t, t_next, env, full, last
         h = course_error_half_tangent(state[S_X, i], state[S_Y, i], vx, vy,
                                       p[P_STANDOFF_RADIUS, i])
         half[i] = h if p[P_DECAY_RATE, i] > 0.0 else half[i]
+    for i in range(n if full or on(F, "separation") else 0):   # libm's atan2: a loop alone
+        if full or p[P_SEPARATION, i] != 0.0:
+            out[R_CLOCK_ANGLE, i] = math.atan2(p[P_DIRECTION, i] * state[S_Y, i], state[S_X, i])
     for i in range(n if full or on(F, "separation") else 0):
         if not (full or p[P_SEPARATION, i] != 0.0):
             continue
         x, y = state[S_X, i], state[S_Y, i]
         table = tables[runs[i]]
-        theta = math.atan2(p[P_DIRECTION, i] * y, x)
-        out[R_CLOCK_ANGLE, i] = theta
+        theta = out[R_CLOCK_ANGLE, i]
         out[R_TEMPORAL_PHASE, i] = temporal_phase(theta, table) if table.shape[0] > 1 else theta
         if not full:
             continue
