@@ -8,7 +8,7 @@ from scipy.integrate import quad
 from scipy.signal import welch
 
 from standoff.models import turbulence as tb
-from standoff.models.gauss_markov import white_noise
+from standoff.models.gauss_markov import linear_gaussian_step, white_noise
 
 # A UAV at 25 m/s, 30 m above ground, in moderate turbulence: L = 30 / (0.177 + 0.000823 *
 # 98.43)^1.2 = 152 m, tau = L / V = 6.1 s; the 0.2 s step is 1/30 of tau.
@@ -110,6 +110,33 @@ def test_compiled_series_equals_the_numpy_reference_sampler(moderate):
     out = _series(f, seed=7, n_runs=1, n_steps=500)
     np.testing.assert_allclose(out[:, 0, 0], u, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(out[:, 0, 1], v, rtol=1e-12, atol=1e-12)
+
+
+def test_compiled_series_has_the_bits_of_the_general_gauss_markov_step(moderate):
+    # dryden_step's scalar sums are linear_gaussian_step's, in its order: step by step through
+    # the general (n,) step, with u, v summed from 0 as C . x, the series is the same, bit for bit
+    f = moderate[2]
+    noise = white_noise(5, 3, 400, tb.DRYDEN_STATES)
+    expected = np.empty((400, 3, 2))
+    for b in range(3):
+        x, y = np.zeros(3), np.empty(3)
+        for k in range(400):
+            phi, g = (f.transition, f.noise_factor) if k else (np.zeros((3, 3)), f.initial_factor)
+            linear_gaussian_step(x, noise[k, b], np.array(phi), np.array(g), y)
+            for i in range(2):
+                acc = 0.0
+                for j in range(3):
+                    acc += f.output[i, j] * y[j]
+                expected[k, b, i] = acc
+            x, y = y, x
+    assert np.array_equal(_series(f, seed=5, n_runs=3, n_steps=400), expected)
+
+
+def test_the_filters_are_computed_once_and_read_only(moderate):
+    sigma, length, f = moderate
+    assert tb.dryden_filters(sigma, length, AIRSPEED, DT) is f
+    with pytest.raises(ValueError, match="read-only"):
+        f.transition[0, 0] = 0.0
 
 
 def test_same_seed_bit_identical_and_batch_invariant(moderate):

@@ -11,13 +11,14 @@ Choices (docs/world.md): horizontal components only (u along the turbulence axis
 left), the filters discretized exactly for the fixed step at the nominal airspeed.
 """
 
+import functools
 import math
 from typing import NamedTuple
 
 import numba as nb
 import numpy as np
 
-from .gauss_markov import exact_discretization, linear_gaussian_step, stationary_covariance
+from .gauss_markov import exact_discretization, stationary_covariance
 
 FOOT = 0.3048                   # [m]
 KNOT = 1852.0 / 3600.0          # [m/s]
@@ -104,6 +105,7 @@ def dryden_state_space(intensity, scale_length, airspeed):
     return a, b, q, c
 
 
+@functools.lru_cache(maxsize=64)
 def dryden_filters(intensity, scale_length, airspeed, dt):
     """The horizontal Dryden forming filters (MIL-F-8785C) discretized exactly for the step dt.
 
@@ -111,27 +113,38 @@ def dryden_filters(intensity, scale_length, airspeed, dt):
     `dryden_step` then only multiplies. The u block is the exact AR(1)
     x[k+1] = e^{-V dt / L} x[k] + sigma sqrt(1 - e^{-2 V dt / L}) n[k].
     intensity sigma [m/s] (0 gives a zero process), scale_length L [m], airspeed V [m/s], dt [s].
+    Computed once per set of arguments and shared (the runs of a batch have the same): its
+    arrays are read-only.
     """
     a, b, q, c = dryden_state_space(1.0, scale_length, airspeed)   # G and P0 are linear in sigma
     phi, g = exact_discretization(a, b, q, dt)
     p0 = np.linalg.cholesky(stationary_covariance(a, b, q))
-    return DrydenDiscretization(phi, intensity * g, c, intensity * p0, float(dt))
+    filters = DrydenDiscretization(phi, intensity * g, c, intensity * p0, float(dt))
+    for array in filters[:4]:
+        array.flags.writeable = False
+    return filters
 
 
 @nb.njit(cache=True, error_model="numpy")
-def dryden_step(state, noise, transition, noise_factor, output, out_state):
+def dryden_step(x0, x1, x2, n0, n1, n2, transition, noise_factor, output):
     """One exact step of the Dryden filters (MIL-F-8785C): x[k+1] = Phi x[k] + G n[k].
 
-    state, out_state: (3,) (distinct arrays), noise: (3,) N(0, 1) draws from the caller;
-    matrices of `dryden_filters`. Returns (u, v) [m/s] at step k + 1.
+    State x = (x0, x1, x2), N(0, 1) draws (n0, n1, n2) from the caller; matrices of
+    `dryden_filters`. Returns (x[k+1], u, v [m/s] at step k + 1). The sums of
+    `gauss_markov.linear_gaussian_step` (row i: 0 + sum_j (Phi_ij x_j + G_ij n_j), j in order)
+    and of u = C_0 . x, v = C_1 . x, on scalars: the same bits, without its arrays
+    (0.06 against 0.58 ms for 10 001 steps).
     """
-    linear_gaussian_step(state, noise, transition, noise_factor, out_state)
-    u = 0.0
-    v = 0.0
-    for j in range(DRYDEN_STATES):
-        u += output[0, j] * out_state[j]
-        v += output[1, j] * out_state[j]
-    return u, v
+    t, g, c = transition, noise_factor, output
+    y = (0.0 + (t[0, 0] * x0 + g[0, 0] * n0) + (t[0, 1] * x1 + g[0, 1] * n1)
+         + (t[0, 2] * x2 + g[0, 2] * n2))
+    z1 = (0.0 + (t[1, 0] * x0 + g[1, 0] * n0) + (t[1, 1] * x1 + g[1, 1] * n1)
+          + (t[1, 2] * x2 + g[1, 2] * n2))
+    z2 = (0.0 + (t[2, 0] * x0 + g[2, 0] * n0) + (t[2, 1] * x1 + g[2, 1] * n1)
+          + (t[2, 2] * x2 + g[2, 2] * n2))
+    u = 0.0 + c[0, 0] * y + c[0, 1] * z1 + c[0, 2] * z2
+    v = 0.0 + c[1, 0] * y + c[1, 1] * z1 + c[1, 2] * z2
+    return y, z1, z2, u, v
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -139,21 +152,20 @@ def dryden_series(noise, transition, noise_factor, output, initial_factor):
     """Batched driver: (u, v) of B independent Dryden runs, (T, B, 2) [m/s].
 
     noise: (T, B, 3) N(0, 1) draws, time-major (`gauss_markov.white_noise`); step 0 draws the
-    stationary initial state, each later step is one `dryden_step`. Run b reads only
-    noise[:, b], so its sequence does not depend on the batch.
+    stationary initial state (x = 0, Phi = 0, G = the initial factor), each later step is one
+    `dryden_step`. Run b reads only noise[:, b], so its sequence does not depend on the batch.
     """
     n_steps, n_runs = noise.shape[0], noise.shape[1]
     out = np.empty((n_steps, n_runs, 2))
-    zero = np.zeros(DRYDEN_STATES)
     none = np.zeros((DRYDEN_STATES, DRYDEN_STATES))
     for b in range(n_runs):
-        x = np.empty(DRYDEN_STATES)
-        x_next = np.empty(DRYDEN_STATES)
-        out[0, b, 0], out[0, b, 1] = dryden_step(zero, noise[0, b], none, initial_factor, output, x)
+        x0, x1, x2, out[0, b, 0], out[0, b, 1] = dryden_step(
+            0.0, 0.0, 0.0, noise[0, b, 0], noise[0, b, 1], noise[0, b, 2], none, initial_factor,
+            output)
         for k in range(1, n_steps):
-            out[k, b, 0], out[k, b, 1] = dryden_step(x, noise[k, b], transition, noise_factor,
-                                                     output, x_next)
-            x, x_next = x_next, x
+            x0, x1, x2, out[k, b, 0], out[k, b, 1] = dryden_step(
+                x0, x1, x2, noise[k, b, 0], noise[k, b, 1], noise[k, b, 2], transition,
+                noise_factor, output)
     return out
 
 
