@@ -111,3 +111,62 @@ def test_evasive_target_is_batch_invariant():
     assert not np.array_equal(batch["target_x"][:, 0], batch["target_x"][:, 1])
     for name, value in alone.metrics.items():
         assert np.array_equal(value[0], batch.metrics[name][1], equal_nan=True), name
+
+
+def _positions_step_by_step(target, dt, n_steps, run_seed):
+    """The motion's exact step functions called one at a time from Python (the compiled paths'
+    reference): positions (n_steps + 1, 2) [m]."""
+    from standoff.models import target_motion as tm
+    from standoff.simulation.target import TARGET_STREAM
+
+    p = np.empty((n_steps + 1, 2))
+    if target.motion == "waypoints":
+        (x, y), leg = target.waypoints[0], 1
+        for k in range(n_steps + 1):
+            p[k] = x, y
+            x, y, _, _, leg = tm.waypoint_step(x, y, leg, target.route, target.speed, target.loop,
+                                               dt)
+        return p
+    (x, y), (vx, vy) = target.position, target.velocity
+    if target.motion == "singer":
+        phi, g = target.discretization(dt)
+        rng = np.random.default_rng([run_seed, TARGET_STREAM])
+        state = np.array([x, vx, 0.0, y, vy, 0.0])
+        state[[2, 5]] = target.acceleration_std * rng.standard_normal(2)
+        nxt = np.empty(6)
+        for k in range(n_steps + 1):
+            p[k] = state[0], state[3]
+            tm.singer_step(state, rng.standard_normal(6), phi, g, target.speed_limit, nxt)
+            state, nxt = nxt, state
+        return p
+    for k in range(n_steps + 1):
+        p[k] = x, y
+        if target.motion == "constant":
+            x, y, vx, vy = tm.constant_velocity_step(x, y, vx, vy, dt)
+        elif target.motion == "turning":
+            x, y, vx, vy = tm.constant_turn_step(x, y, vx, vy, target.turn_rate, dt)
+        else:
+            x, y, _, _ = tm.stop_and_go_step(x, y, vx, vy, target.go_time, target.stop_time,
+                                             k * dt, dt)
+    return p
+
+
+@pytest.mark.parametrize("sets", [
+    ['target.motion="constant"', "target.velocity=[2.0, 3.0]"],
+    ['target.motion="turning"', "target.velocity=[2.0, 3.0]", "target.turn_rate=0.05"],
+    ['target.motion="stop_and_go"', "target.velocity=[2.0, 3.0]", "target.go_time=3.0",
+     "target.stop_time=1.5"],
+    ['target.motion="waypoints"', "target.speed=3.6", "target.loop=true",
+     "target.waypoints=[[0.0, 0.0], [30.0, 45.0], [60.0, 0.0]]"],
+    ['target.motion="singer"', "target.velocity=[2.0, 3.0]", "target.acceleration_std=0.5",
+     "target.maneuver_time_constant=20.0", "target.max_speed=4.0"]],
+    ids=["constant", "turning", "stop_and_go", "waypoints", "singer"])
+def test_the_compiled_paths_are_the_steps_called_one_by_one(sets):
+    # GIVEN a target motion over 40 s (every leg of the looped route flown, a few go/stop
+    # phases), THEN its series is the one its step functions give called from Python, bit for
+    # bit (the Singer draws: 6 a step from the run's own generator)
+    from standoff.simulation.target import _positions
+
+    sc = load_scenario("ch3.s1", SHORT + sets)
+    got = _positions(sc.target, sc.dt, sc.n_steps + 1, 12345)
+    assert np.array_equal(got, _positions_step_by_step(sc.target, sc.dt, sc.n_steps + 1, 12345))
