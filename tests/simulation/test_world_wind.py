@@ -71,3 +71,28 @@ def test_a_held_gust_reaches_its_amplitude():
     res = tk.simulate_tracking(sc)
     wy = res["wind_y"][:, 0, 0]
     assert wy[res.t < 10.0] == pytest.approx(-2.0) and wy[res.t >= 15.0] == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("sets", [
+    ["world.gust.amplitude=3.0", "world.gust.length=100.0", "world.gust.start_time=10.0",
+     "world.wind_drift.turn_rate=0.001", "world.wind_drift.ramp_rate=0.01"],
+    ["world.gust.amplitude=3.0", "world.gust.length=100.0", "world.gust.hold=false"],
+    ["world.wind_drift.turn_rate=0.002"]], ids=["both", "gust", "drift"])
+def test_the_drift_and_gust_series_is_their_functions_called_at_each_step(sets):
+    # GIVEN a drifting mean wind and a gust, THEN the run's dW is drifting_wind(t_k) - W_0 plus
+    # discrete_gust(t_k) at t_k = k dt, called one step at a time from Python, bit for bit
+    from standoff.models.turbulence import discrete_gust, drifting_wind
+
+    sc = load_scenario("ch3.s1", SHORT + sets)
+    w0x, w0y = sc.world.wind_velocity
+    d, g = sc.world.wind_drift, sc.world.gust
+    expected = np.zeros((sc.n_steps + 1, 2))
+    for k, t in enumerate(sc.dt * np.arange(sc.n_steps + 1)):
+        if d is not None:
+            wx, wy = drifting_wind(t, w0x, w0y, d.turn_rate, d.ramp_rate)
+            expected[k] = wx - w0x, wy - w0y
+        if g is not None:
+            expected[k] += discrete_gust(t, sc.uav.airspeed, g.start_time, g.amplitude, g.length,
+                                         g.direction, g.hold)
+    got = wind_disturbance(sc.world, sc.uav.airspeed, sc.dt, sc.n_steps, 7)
+    assert np.array_equal(got, expected) and np.abs(expected).max() > 0.1     # not all zero

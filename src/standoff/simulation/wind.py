@@ -10,6 +10,7 @@ other draws. The filters and the distance flown into a gust use the nominal airs
 import math
 from functools import lru_cache
 
+import numba as nb
 import numpy as np
 
 from ..models.turbulence import (DRYDEN_STATES, discrete_gust, drifting_wind, dryden_series,
@@ -19,21 +20,34 @@ from ..models.turbulence import (DRYDEN_STATES, discrete_gust, drifting_wind, dr
 TURBULENCE_STREAM = 13
 
 
+@nb.njit(cache=True, error_model="numpy")
+def _deterministic_series(w0x, w0y, drift, turn_rate, ramp_rate, gust, airspeed, start_time,
+                          amplitude, length, direction, hold, dt, n_steps):
+    """dW (n_steps + 1, 2) [m/s] at t_k = k dt: the drift's (``drift``), plus the gust's."""
+    out = np.zeros((n_steps + 1, 2))
+    for k in range(n_steps + 1):
+        tk = dt * k
+        if drift:
+            wx, wy = drifting_wind(tk, w0x, w0y, turn_rate, ramp_rate)
+            out[k, 0], out[k, 1] = wx - w0x, wy - w0y
+        if gust:
+            gx, gy = discrete_gust(tk, airspeed, start_time, amplitude, length, direction, hold)
+            out[k, 0] += gx
+            out[k, 1] += gy
+    return out
+
+
 @lru_cache(maxsize=8)
 def _deterministic_part(world, airspeed, dt, n_steps):
     """dW of the drift and the gust at t_k = k dt, (n_steps + 1, 2) [m/s]; computed once per
     (world, v0, dt, n_steps) and shared by the runs of a batch (read-only)."""
+    d, g = world.wind_drift, world.gust
+    drift = (d.turn_rate, d.ramp_rate) if d is not None else (0.0, 0.0)
+    gust = (g.start_time, g.amplitude, g.length, g.direction) if g is not None else (0, 0, 1, 0)
     w0x, w0y = world.wind_velocity
-    out = np.zeros((n_steps + 1, 2))
-    for k, tk in enumerate(dt * np.arange(n_steps + 1)):
-        if world.wind_drift is not None:
-            d = world.wind_drift
-            wx, wy = drifting_wind(tk, w0x, w0y, d.turn_rate, d.ramp_rate)
-            out[k] = wx - w0x, wy - w0y
-        if world.gust is not None:
-            g = world.gust
-            out[k] += discrete_gust(tk, airspeed, g.start_time, g.amplitude, g.length, g.direction,
-                                    g.hold)
+    out = _deterministic_series(float(w0x), float(w0y), d is not None, *map(float, drift),
+                                g is not None, float(airspeed), *map(float, gust),
+                                g is not None and g.hold, float(dt), int(n_steps))
     out.flags.writeable = False
     return out
 
