@@ -53,6 +53,21 @@ def test_batch_equals_loop_and_is_repeatable():
         assert np.array_equal(again.final[name], batch.final[name])
 
 
+def test_temporal_separation_runs_of_different_orbits_in_a_batch_each_get_their_own_table():
+    # GIVEN ch5.s1 runs of two orbits (T = 0, and T = (3, 1) m/s in runs 1 and 3), batched
+    # together, THEN each run equals itself alone: one phase table (5.4) a distinct orbit, and
+    # each run reads its own orbit's
+    configs = [load_scenario("ch5.s1", ["duration=30.0"] + sets) for sets in
+               ([], ["world.target_velocity=[3.0, 1.0]"], [], ["world.target_velocity=[3.0, 1.0]"])]
+    batch = tk.simulate_tracking(configs[0], poses=np.stack([tk.initial_poses(c) for c in configs]),
+                                 configs=configs, record=False)
+    for b, c in enumerate(configs):
+        one = tk.simulate_tracking(c, record=False)
+        for name in batch.final:
+            assert np.array_equal(one.final[name][0], batch.final[name][b])
+    assert not np.array_equal(batch.final["x_r"][0], batch.final["x_r"][1])
+
+
 def test_nonfinite_run_is_stopped_and_others_finish():
     sc = _config(duration=10.0)
     poses = np.array([[[10.0, 0.0, 1.0]], [[np.nan, 0.0, 1.0]], [[500.0, 0.0, 0.0]]])

@@ -1254,9 +1254,11 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, 
     state[:, :, S_PSI] = poses[:, :, 2]
     state[:, :, S_PSI_RATE] = 0.0
     state[:, :, S_AIRSPEED] = params[:, None, P_AIRSPEED]   # the airspeed state starts at v0
-    if config.control.airspeed_law == "temporal_separation":
-        tables = np.stack([temporal_phase_table(p[P_STANDOFF_RADIUS], p[P_AIRSPEED], p[P_TX],
-                                                p[P_DIRECTION] * p[P_TY]) for p in params])
+    if config.control.airspeed_law == "temporal_separation":   # one table a distinct orbit
+        orbits = [(p[P_STANDOFF_RADIUS], p[P_AIRSPEED], p[P_TX], p[P_DIRECTION] * p[P_TY])
+                  for p in params]
+        table = {orbit: temporal_phase_table(*orbit) for orbit in dict.fromkeys(orbits)}
+        tables = np.stack([table[orbit] for orbit in orbits])
     else:
         tables = np.zeros((n_runs, 1))
     if seeds is None:
