@@ -120,7 +120,8 @@ def dryden_filters(intensity, scale_length, airspeed, dt):
     phi, g = exact_discretization(a, b, q, dt)
     p0 = np.linalg.cholesky(stationary_covariance(a, b, q))
     filters = DrydenDiscretization(phi, intensity * g, c, intensity * p0, float(dt))
-    for array in filters[:4]:
+    for array in (filters.transition, filters.noise_factor, filters.output,
+                  filters.initial_factor):
         array.flags.writeable = False
     return filters
 

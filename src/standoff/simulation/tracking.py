@@ -298,8 +298,8 @@ def _measured_phase(F, p, tables, runs, phase, i):
     temporal-separation law (5.8)-(5.9): once a stage, read with the distance ``phase[1, i]``
     by row i's law and by the follower behind it (the same bits it would compute itself; the
     UAVs of a run share its direction and table ``tables[runs[i]]``). The clock angle (libm's
-    atan2), the phase and the distance are three loops: in one loop they took 37-39 ns a lane
-    a stage on ch5.s1's lanes, in three 26-29 (the distance's alone is vectorized)."""
+    atan2), the phase and the distance are three loops: in one loop they took 37-41 ns a lane
+    a stage on ch5.s1's lanes, in three 29-31 (the distance's alone is vectorized)."""
     if on(F, "temporal") and p[P_AIRSPEED_LAW, i] == AIRSPEED_TEMPORAL:
         phase[0, i] = temporal_phase(phase[0, i], tables[runs[i]])
 
@@ -1257,8 +1257,8 @@ def simulate_tracking(config, poses=None, params=None, record=True, seeds=None, 
     if config.control.airspeed_law == "temporal_separation":   # one table a distinct orbit
         orbits = [(p[P_STANDOFF_RADIUS], p[P_AIRSPEED], p[P_TX], p[P_DIRECTION] * p[P_TY])
                   for p in params]
-        table = {orbit: temporal_phase_table(*orbit) for orbit in dict.fromkeys(orbits)}
-        tables = np.stack([table[orbit] for orbit in orbits])
+        by_orbit = {orbit: temporal_phase_table(*orbit) for orbit in dict.fromkeys(orbits)}
+        tables = np.stack([by_orbit[orbit] for orbit in orbits])
     else:
         tables = np.zeros((n_runs, 1))
     if seeds is None:
