@@ -122,6 +122,8 @@ def run_solve_ivp(p, poses):
 
 
 def _timed(fn, *args):
+    """(fn(*args), wall [s], peak Python allocation [bytes]) of one call under ``tracemalloc``,
+    which slows Python's allocations: a single run's set-up by ~10 %, a batch's kernel not."""
     tracemalloc.start()
     t0 = time.perf_counter()
     out = fn(*args)
@@ -131,17 +133,26 @@ def _timed(fn, *args):
     return out, wall, peak
 
 
+def _wall(fn, *args):
+    """(fn(*args), wall [s]) of one call, untraced."""
+    t0 = time.perf_counter()
+    out = fn(*args)
+    return out, time.perf_counter() - t0
+
+
 def _position_error(a, b):
     return float(np.max(np.hypot(a[:, 0] - b[:, 0], a[:, 1] - b[:, 1])))
 
 
-def bench_single(sc, p, repeats=5):
-    """One ch3.s1 run (30 000 steps) after warm-up: the three integrators."""
+def bench_single(sc, p, repeats=21):
+    """One ch3.s1 run (30 000 steps) after warm-up: the three integrators. Ours is the median
+    of ``repeats`` untraced calls; its peak allocation that of one more, traced."""
     poses = tk.initial_poses(sc)[None]
     run_ours(sc, poses)                                  # warm-up (compile / cache load)
+    _, _, peak_ours = _timed(run_ours, sc, poses)
     walls = []
     for _ in range(repeats):
-        ours, w, peak_ours = _timed(run_ours, sc, poses)
+        ours, w = _wall(run_ours, sc, poses)
         walls.append(w)
     t_ours = float(np.median(walls))
     np_out, t_np, peak_np = _timed(run_numpy_rk4, p, poses)
@@ -153,7 +164,7 @@ def bench_single(sc, p, repeats=5):
             "solve_ivp_nfev": nfev, "ratio_ours_over_solve_ivp": t_ours / t_ivp,
             "ratio_ours_over_numpy": t_ours / t_np,
             "peak_python_alloc_bytes": {"ours": peak_ours, "numpy_rk4": peak_np, "solve_ivp": peak_ivp},
-            "max_position_diff_ours_vs_numpy_m": _position_error(ours, np_out),
+            "max_position_diff_ours_vs_numpy_rk4_m": _position_error(ours, np_out),
             "max_position_diff_ours_vs_solve_ivp_m": _position_error(ours, ivp)}
 
 
@@ -171,7 +182,7 @@ def bench_batch(sc, p, n_runs, numpy_runs=None, ivp_runs=10):
         np_out, t_np, peak_np = _timed(run_numpy_rk4, p, sub)
         row |= {"numpy_rk4_runs": numpy_runs, "numpy_rk4_s": t_np,
                 "numpy_steps_per_s": numpy_runs * steps / t_np,
-                "max_position_diff_ours_vs_numpy_m": _position_error(ours[:numpy_runs], np_out)}
+                "max_position_diff_ours_vs_numpy_rk4_m": _position_error(ours[:numpy_runs], np_out)}
         row["peak_python_alloc_bytes"]["numpy_rk4"] = peak_np
     if ivp_runs:
         sub = poses[:ivp_runs]
@@ -221,19 +232,22 @@ def bench_dask_overhead(runs=2048):
 def run_all(quick=False, log=print):
     """Every workload; returns a dict (the --json output)."""
     sc, p = ch3_problem()
-    rows = [bench_single(sc, p)]
-    log(_fmt(rows[-1]))
-    rows.append(bench_batch(sc, p, 1000, numpy_runs=1000, ivp_runs=10))
-    log(_fmt(rows[-1]))
+    info = machine()
+    log(f"ch3.s1 closed loop, (3.1), (3.5), (3.8) with Table 3.1's parameters; "
+        f"{info['nproc']} CPUs, {info['cpu']}")
+    rows = []
+    measures = [lambda: bench_single(sc, p),
+                lambda: bench_batch(sc, p, 1000, numpy_runs=1000, ivp_runs=10)]
     if not quick:
-        rows.append(bench_batch(sc, p, 100_000, numpy_runs=None, ivp_runs=0))
-        log(_fmt(rows[-1]))
-    rows.append(bench_dask_overhead(1024 if quick else 4096))
-    log(_fmt(rows[-1]))
+        measures.append(lambda: bench_batch(sc, p, 100_000, numpy_runs=None, ivp_runs=0))
+    measures.append(lambda: bench_dask_overhead(1024 if quick else 4096))
     if not quick:
-        rows.append(bench_default_campaign())
-        log(_fmt(rows[-1]))
-    return {"date": time.strftime("%Y-%m-%d %H:%M:%S %Z"), "machine": machine(), "rows": rows,
+        measures.append(bench_default_campaign)
+    for measure in measures:
+        rows.append(measure())
+        for line in row_lines(rows[-1]):
+            log(line)
+    return {"date": time.strftime("%Y-%m-%d %H:%M:%S %Z"), "machine": info, "rows": rows,
             "max_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}
 
 
@@ -252,6 +266,55 @@ def machine():
     return {"nproc": os.cpu_count(), "cpu": model}
 
 
-def _fmt(row):
-    return "  ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items()
-                     if not isinstance(v, (dict, list)))
+#: (row key, name, method) of each integrator.
+_PEERS = (("ours", "standoff", "compiled RK4"), ("numpy_rk4", "NumPy", "RK4"),
+          ("solve_ivp", "solve_ivp", "RK45, tol 1e-8"))
+
+
+def _integrator_lines(row):
+    """A single-run or batch row: a line per integrator measured (runs, seconds, RK4 steps/s,
+    its time per run over ours, its largest final position difference from ours)."""
+    steps, runs = row["steps_per_run"], row["runs"]
+    per_run = row["ours_s"] / runs
+    w = max(len(f"{name} ({method})") for _, name, method in _PEERS)
+    lines = [f"{row['workload']} x {steps} steps",
+             f"  {'':{w}s} {'runs':>6s} {'seconds':>9s} {'steps/s':>9s} {'t / ours':>8s}  "
+             "max |position - ours| [m]"]
+    for key, name, method in _PEERS:
+        label = f"{name} ({method})"
+        if f"{key}_s" not in row:
+            continue
+        n = row.get(f"{key}_runs", runs)
+        secs = row[f"{key}_s"]
+        rate = f"{n * steps / secs:9.3g}" if key != "solve_ivp" else f"{'-':>9s}"
+        diff = row.get(f"max_position_diff_ours_vs_{key}_m")
+        lines.append(f"  {label:{w}s} {n:6d} {secs:9.4g} {rate} {secs / n / per_run:8.3g}  "
+                     + ("-" if diff is None else f"{diff:.2g}"))
+    if "solve_ivp_extrapolated_s" in row:
+        lines.append(f"  solve_ivp on all {runs} runs, extrapolated: "
+                     f"{row['solve_ivp_extrapolated_s']:.4g} s")
+    if "solve_ivp_nfev" in row:
+        lines.append(f"  solve_ivp's right-hand-side evaluations: {row['solve_ivp_nfev']} "
+                     f"(RK4: {4 * steps})")
+    peak = row["peak_python_alloc_bytes"]
+    lines.append("  peak Python allocation: " + ", ".join(
+        f"{name} {peak[key] / 1e6:.3g} MB" for key, name, _ in _PEERS if key in peak))
+    return lines
+
+
+def row_lines(row):
+    """One workload of ``run_all`` as text lines (printed as each is measured)."""
+    if "ours_s" in row:
+        return _integrator_lines(row)
+    if "dask_s" in row:
+        return [f"{row['workload']}: one process {row['single_s']:.3g} s, a 2-worker cluster "
+                f"{row['dask_s']:.3g} s (overhead {100 * row['overhead']:.0f} %); columns "
+                + ("identical" if row["identical"] else "DIFFERENT")]
+    lines = [f"{row['workload']}: {row['wall_s']:.4g} s",
+             f"  {'claim':12s} {'cases':>7s} {'held':>7s} {'violated':>8s} "
+             f"{'inconclusive':>12s} {'seconds':>8s}"]
+    for claim, c in row["claims"].items():
+        secs = "-" if c["elapsed_s"] is None else f"{c['elapsed_s']:.3g}"
+        lines.append(f"  {claim:12s} {c['cases']:7d} {c['held']:7d} {c['violated']:8d} "
+                     f"{c['inconclusive']:12d} {secs:>8s}")
+    return lines
