@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from standoff.models import target_motion as tm
-from standoff.models.gauss_markov import white_noise
+from standoff.models.gauss_markov import linear_gaussian_step, white_noise
 
 
 def test_turning_target_stays_on_its_circle_and_closes_it_after_one_period():
@@ -183,3 +183,24 @@ def test_evasive_target_turns_away_at_its_max_rate_then_flees():
     assert math.hypot(s[2], s[3]) == pytest.approx(5.0, rel=1e-12)
     assert math.atan2(s[3], s[2]) == pytest.approx(math.atan2(s[1], s[0]), abs=1e-9)
     assert dist[-1] - dist[-2] == pytest.approx(5.0 * dt, rel=1e-9)
+
+
+def test_singer_step_has_the_bits_of_the_general_gauss_markov_step_on_each_axis():
+    # singer_step sums each axis on scalars (linear_gaussian_step3); step by step through the
+    # general (3,) step of each axis, then the compiled speed limit, the states are the same, bit
+    # for bit (Python's math.hypot is not libm's: it can differ by an ulp)
+    phi, g = tm.singer_discretization(2.0, 5.0, 0.5)
+    rng = np.random.default_rng(11)
+    for max_speed in (math.inf, 3.0):           # 3 m/s: the limit scales most steps here
+        state, out, limited = np.array([10.0, 2.5, 0.3, -4.0, 1.5, -0.2]), np.empty(6), 0
+        for _ in range(300):
+            noise = rng.standard_normal(6)
+            expected = np.empty(6)
+            for axis in (slice(0, 3), slice(3, 6)):
+                linear_gaussian_step(state[axis], noise[axis], phi, g, expected[axis])
+            limited += math.hypot(expected[1], expected[4]) > max_speed
+            expected[1], expected[4] = tm.limit_speed(expected[1], expected[4], max_speed)
+            tm.singer_step(state, noise, phi, g, max_speed, out)
+            assert np.array_equal(out, expected)
+            state = out.copy()
+        assert limited > (100 if max_speed < math.inf else -1)

@@ -4,8 +4,9 @@ A continuous model x' = A x + B w, with w white of intensity q (E[w(t) w(s)] = q
 sampled every dt is exactly the discrete process x[k+1] = Phi x[k] + G n[k] with n[k] ~ N(0, I),
 Phi = e^{A dt} and G G^T = Q_d = int_0^dt e^{A s} B q B^T e^{A^T s} ds. The matrices are computed
 once in Python at setup (`exact_discretization`, Van Loan 1978); the compiled step
-(`linear_gaussian_step`) only multiplies. The Dryden forming filters (models/turbulence.py) and
-the Singer target (models/target_motion.py) use both.
+(`linear_gaussian_step`, and `linear_gaussian_step3` on the scalars of a 3-state process) only
+multiplies. The Dryden forming filters (models/turbulence.py) and the Singer target
+(models/target_motion.py) use both.
 """
 
 import numba as nb
@@ -67,6 +68,23 @@ def linear_gaussian_step(state, noise, transition, noise_factor, out):
         for j in range(n):
             acc += transition[i, j] * state[j] + noise_factor[i, j] * noise[j]
         out[i] = acc
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _row3(t, g, i, x0, x1, x2, n0, n1, n2):
+    """Row i of Phi x + G n, summed as `linear_gaussian_step` sums it: 0 + sum_j (...), j in order."""
+    return (0.0 + (t[i, 0] * x0 + g[i, 0] * n0) + (t[i, 1] * x1 + g[i, 1] * n1)
+            + (t[i, 2] * x2 + g[i, 2] * n2))
+
+
+@nb.njit(cache=True, error_model="numpy")
+def linear_gaussian_step3(x0, x1, x2, n0, n1, n2, transition, noise_factor):
+    """`linear_gaussian_step` of a 3-state process on scalars: x[k+1] = Phi x[k] + G n[k] with
+    the same sums in the same order, so the same bits, without its (3,) arrays (whose views
+    cost a compiled loop most of its time). Returns x[k+1] as three floats."""
+    t, g = transition, noise_factor
+    return (_row3(t, g, 0, x0, x1, x2, n0, n1, n2), _row3(t, g, 1, x0, x1, x2, n0, n1, n2),
+            _row3(t, g, 2, x0, x1, x2, n0, n1, n2))
 
 
 def white_noise(seed, n_runs, n_steps, n_channels):

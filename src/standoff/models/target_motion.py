@@ -16,10 +16,7 @@ import numba as nb
 import numpy as np
 
 from ..numerics import saturate, wrap_to_pi
-from .gauss_markov import exact_discretization, linear_gaussian_step
-
-#: Singer state per axis: (position, velocity, acceleration); the two axes stacked (x, then y).
-SINGER_AXIS = 3
+from .gauss_markov import exact_discretization, linear_gaussian_step3
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -79,13 +76,15 @@ def singer_step(state, noise, transition, noise_factor, max_speed, out):
 
     state, out: (6,) = (x, v_x, a_x, y, v_y, a_y) [m, m/s, m/s^2], distinct arrays; noise: (6,)
     N(0, 1) draws from the caller; (Phi, G) of `singer_discretization`. A stationary start
-    draws a_x, a_y ~ N(0, sigma_a^2).
+    draws a_x, a_y ~ N(0, sigma_a^2). Each axis is one `linear_gaussian_step3`.
     """
-    linear_gaussian_step(state[:SINGER_AXIS], noise[:SINGER_AXIS], transition, noise_factor,
-                         out[:SINGER_AXIS])
-    linear_gaussian_step(state[SINGER_AXIS:], noise[SINGER_AXIS:], transition, noise_factor,
-                         out[SINGER_AXIS:])
-    out[1], out[SINGER_AXIS + 1] = limit_speed(out[1], out[SINGER_AXIS + 1], max_speed)
+    s, n = state, noise
+    x, vx, out[2] = linear_gaussian_step3(s[0], s[1], s[2], n[0], n[1], n[2], transition,
+                                          noise_factor)
+    y, vy, out[5] = linear_gaussian_step3(s[3], s[4], s[5], n[3], n[4], n[5], transition,
+                                          noise_factor)
+    out[0], out[3] = x, y
+    out[1], out[4] = limit_speed(vx, vy, max_speed)
 
 
 @nb.njit(cache=True, error_model="numpy")

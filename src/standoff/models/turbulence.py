@@ -18,7 +18,7 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
-from .gauss_markov import exact_discretization, stationary_covariance
+from .gauss_markov import exact_discretization, linear_gaussian_step3, stationary_covariance
 
 FOOT = 0.3048                   # [m]
 KNOT = 1852.0 / 3600.0          # [m/s]
@@ -131,18 +131,13 @@ def dryden_step(x0, x1, x2, n0, n1, n2, transition, noise_factor, output):
     """One exact step of the Dryden filters (MIL-F-8785C): x[k+1] = Phi x[k] + G n[k].
 
     State x = (x0, x1, x2), N(0, 1) draws (n0, n1, n2) from the caller; matrices of
-    `dryden_filters`. Returns (x[k+1], u, v [m/s] at step k + 1). The sums of
-    `gauss_markov.linear_gaussian_step` (row i: 0 + sum_j (Phi_ij x_j + G_ij n_j), j in order)
-    and of u = C_0 . x, v = C_1 . x, on scalars: the same bits, without its arrays
-    (0.06 against 0.58 ms for 10 001 steps).
+    `dryden_filters`. Returns (x[k+1], u, v [m/s] at step k + 1). The state's step is
+    `gauss_markov.linear_gaussian_step3` and u = C_0 . x, v = C_1 . x are summed from 0, on
+    scalars: the bits of `linear_gaussian_step` without its arrays (0.06 against 0.58 ms for
+    10 001 steps).
     """
-    t, g, c = transition, noise_factor, output
-    y = (0.0 + (t[0, 0] * x0 + g[0, 0] * n0) + (t[0, 1] * x1 + g[0, 1] * n1)
-         + (t[0, 2] * x2 + g[0, 2] * n2))
-    z1 = (0.0 + (t[1, 0] * x0 + g[1, 0] * n0) + (t[1, 1] * x1 + g[1, 1] * n1)
-          + (t[1, 2] * x2 + g[1, 2] * n2))
-    z2 = (0.0 + (t[2, 0] * x0 + g[2, 0] * n0) + (t[2, 1] * x1 + g[2, 1] * n1)
-          + (t[2, 2] * x2 + g[2, 2] * n2))
+    y, z1, z2 = linear_gaussian_step3(x0, x1, x2, n0, n1, n2, transition, noise_factor)
+    c = output
     u = 0.0 + c[0, 0] * y + c[0, 1] * z1 + c[0, 2] * z2
     v = 0.0 + c[1, 0] * y + c[1, 1] * z1 + c[1, 2] * z2
     return y, z1, z2, u, v
