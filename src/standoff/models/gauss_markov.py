@@ -72,7 +72,8 @@ def linear_gaussian_step(state, noise, transition, noise_factor, out):
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def _row3(t, g, i, x0, x1, x2, n0, n1, n2):
-    """Row i of Phi x + G n, summed as `linear_gaussian_step` sums it: 0 + sum_j (...), j in order."""
+    """Row i of Phi x + G n, summed as `linear_gaussian_step` sums it: 0 + sum_j (...), j in
+    order."""
     return (0.0 + (t[i, 0] * x0 + g[i, 0] * n0) + (t[i, 1] * x1 + g[i, 1] * n1)
             + (t[i, 2] * x2 + g[i, 2] * n2))
 
