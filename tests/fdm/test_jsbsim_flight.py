@@ -1,6 +1,8 @@
 """The J3Cub on JSBSim: physics of the inner loops and the thesis's law in short flights."""
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -178,3 +180,17 @@ def test_a_law_returning_nan_stops_the_6dof_flight_with_a_failure_record(tmp_pat
     assert srun.metrics["status"] == "non-finite state"
     assert srun.result.failure[0]["time_s"] == 0.0 and srun.result.failure[0]["uav"] == 0
     assert srun.metrics["uavs"][0]["fitted_heading_rate_lag_per_s"] is None
+
+
+def test_a_flight_leaves_the_working_folder_and_stdout_alone(tmp_path):
+    # GIVEN the c172x, whose JSBSim model file has an <output> to JSBout172B.csv, WHEN it flies
+    # in a fresh process from an empty working folder THEN the folder stays empty and JSBSim's
+    # start-up banner ("JSBSim Flight Dynamics Model v...") is not printed
+    code = ("from standoff.fdm.jsbsim_flight import hold_flight\n"
+            "from standoff.scenarios.registry import load_scenario\n"
+            "sc = load_scenario('fdm.ch3_s1', ['fdm.aircraft=\"c172x\"', 'uav.airspeed=45.0'])\n"
+            "print(len(hold_flight(sc, lambda t: 0.1, 1.0)['t']))\n")
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
+                         text=True, check=True)
+    assert out.stdout.split() == ["121"]          # 1 s at the 120 Hz FDM rate, both ends
+    assert list(tmp_path.iterdir()) == []

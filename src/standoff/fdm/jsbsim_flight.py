@@ -13,6 +13,7 @@ The target starts at the origin and moves at ``world.target_velocity``; the mean
 """
 
 import math
+import os
 import time
 from dataclasses import dataclass
 
@@ -92,14 +93,24 @@ class _Loops:
     airspeed: float = 0.0
 
 
+def _silence_outputs(fdm):
+    """Turn off the model's own <output> elements (c172x's writes JSBout172B.csv) and point their
+    files at the null device: run_ic() creates them, in the working folder, even when off."""
+    fdm.disable_output()
+    n = 0
+    while fdm.set_output_filename(n, os.devnull):
+        n += 1
+
+
 def _new_aircraft(jsbsim, pymap3d, sc, model, pose, seed):
     """An initialised FGFDMExec flying ``model`` from pose (x, y [m], psi [rad]) at the scenario's
     initial altitude and airspeed, engine running, atmosphere set."""
     f = sc.fdm
+    jsbsim.FGJSBBase().debug_lvl = 0    # static; before FGFDMExec, which prints a banner above 0
     fdm = jsbsim.FGFDMExec(None)
-    fdm.set_debug_level(0)
     if not fdm.load_model(model.jsbsim_model):
         raise RuntimeError(f"JSBSim could not load aircraft '{model.jsbsim_model}'")
+    _silence_outputs(fdm)
     fdm.set_dt(1.0 / f.rate_hz)
     lat, lon, alt = pymap3d.enu2geodetic(pose[0], pose[1], f.initial_altitude, f.origin[0],
                                          f.origin[1], 0.0)
