@@ -10,9 +10,15 @@ See docs/conventions.md for array shapes, units and frames.
 import hashlib
 import os
 import sys
+import time
 from pathlib import Path
 
 __version__ = "0.1.0"
+
+
+#: A kernel cache folder unused for this long is removed when a new one is made [s]. Each
+#: version of the sources (an update, a developer's edit) compiles into its own, ~100 MB.
+STALE_CACHE_AGE = 30 * 86400.0
 
 
 def _kernel_cache_dir():
@@ -20,7 +26,8 @@ def _kernel_cache_dir():
 
     Numba invalidates a cached kernel when its own file changes, not when a law it calls from
     another file does: after an update a stale compiled law could run. A cache folder per
-    source hash rules that out. ``NUMBA_CACHE_DIR`` set by the user wins.
+    source hash rules that out. Its time stamp is its last use; making a new one removes those
+    of other versions unused for ``STALE_CACHE_AGE``. ``NUMBA_CACHE_DIR`` set by the user wins.
     """
     if os.environ.get("NUMBA_CACHE_DIR"):
         return None
@@ -28,7 +35,31 @@ def _kernel_cache_dir():
     for path in sorted(Path(__file__).parent.rglob("*.py")):
         digest.update(path.read_bytes())
     base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    return str(base / "standoff" / f"numba-{__version__}-{digest.hexdigest()[:16]}")
+    folder = base / "standoff" / f"numba-{__version__}-{digest.hexdigest()[:16]}"
+    try:
+        os.utime(folder)
+    except FileNotFoundError:
+        _remove_stale_caches(folder.parent, time.time() - STALE_CACHE_AGE)
+    except OSError:         # a folder of someone else's: used as it is
+        pass
+    return str(folder)
+
+
+def _remove_stale_caches(folder, before):
+    """Remove the kernel cache folders (``numba-*``) in ``folder`` last used before the time
+    ``before`` [s since the epoch]; a folder that cannot be read or removed is left."""
+    import shutil
+
+    try:
+        entries = list(Path(folder).iterdir())
+    except OSError:
+        return
+    for entry in entries:
+        try:
+            if entry.name.startswith("numba-") and entry.is_dir() and entry.stat().st_mtime < before:
+                shutil.rmtree(entry, ignore_errors=True)
+        except OSError:
+            pass
 
 
 _CACHE = _kernel_cache_dir()
