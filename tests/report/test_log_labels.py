@@ -38,3 +38,15 @@ def test_a_view_beyond_the_plain_range_keeps_powers_of_ten(lo, hi):
     assert lo < PLAIN_LOG_RANGE[0] or hi > PLAIN_LOG_RANGE[1]
     labels = _labels(lo, hi)
     assert labels and all("10^" in s for s in labels.values())
+
+
+@pytest.mark.parametrize("lo, hi, expected", [
+    # 1.6 to 100 m (1.8 decades) and 2 to 300 (2.2): matplotlib labels 10 and 100 alone
+    (1.6, 100.0, [2.0, 5.0, 10.0, 20.0, 50.0, 100.0]),
+    (2.0, 300.0, [2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0]),
+    (1.0, 1000.0, [1.0, 10.0, 100.0, 1000.0]),            # 3 decades: the decades only
+])
+def test_one_to_two_and_a_half_decades_label_2_and_5_as_well(lo, hi, expected):
+    labels = _labels(lo, hi)
+    assert sorted(labels) == expected
+    assert all(labels[v] == f"{v:g}" for v in expected)

@@ -27,19 +27,29 @@ STYLE = {"figure.figsize": (6.4, 4.2), "figure.dpi": 110, "savefig.dpi": 150, "a
 
 #: A log axis whose view lies within these bounds is labelled in plain numbers.
 PLAIN_LOG_RANGE = (1e-3, 1e4)
+#: Up to this many decades, a plain log axis has its 2 x 10^k and 5 x 10^k ticks labelled too,
+#: where matplotlib labels its decades alone (beyond one decade).
+SUBLABEL_DECADES = 2.5
 
 
 class PlainLogFormatter(LogFormatterSciNotation):
     """Matplotlib's log-axis labels (the same ticks labelled: every decade, and the minor ticks
-    2, 3, 4, 6 when the view spans few decades), written "0.5", "2", "30" rather than
-    "5 x 10^-1", "2 x 10^0", "3 x 10^1" when the axis's view lies within ``PLAIN_LOG_RANGE``."""
+    2, 3, 4, 6 when the view spans about a decade), written "0.5", "2", "30" rather than
+    "5 x 10^-1", "2 x 10^0", "3 x 10^1" when the axis's view lies within ``PLAIN_LOG_RANGE``;
+    from one to ``SUBLABEL_DECADES`` decades, where matplotlib labels the decades alone, the
+    ticks 2 and 5 x 10^k as well ("2, 5, 10, 20, 50, 100")."""
 
     def __call__(self, x, pos=None):
         label = super().__call__(x, pos)
         lo, hi = sorted(self.axis.get_view_interval())
-        if label and PLAIN_LOG_RANGE[0] <= lo and hi <= PLAIN_LOG_RANGE[1]:
+        if not (PLAIN_LOG_RANGE[0] <= lo and hi <= PLAIN_LOG_RANGE[1]):
+            return label
+        if label:
             return f"{x:g}"
-        return label
+        mantissa = round(x / 10.0 ** math.floor(math.log10(x) + 1e-9), 6)
+        if 1.0 < math.log10(hi / lo) <= SUBLABEL_DECADES and mantissa in (2.0, 5.0):
+            return f"{x:g}"
+        return ""
 
 
 def plain_log_labels(axis):
