@@ -47,7 +47,8 @@ class PlainLogFormatter(LogFormatterSciNotation):
         if label:
             return f"{x:g}"
         mantissa = round(x / 10.0 ** math.floor(math.log10(x) + 1e-9), 6)
-        if 1.0 < math.log10(hi / lo) <= SUBLABEL_DECADES and mantissa in (2.0, 5.0):
+        decades = math.log10(hi / lo)    # matplotlib labels decades alone beyond its threshold
+        if self.minor_thresholds[0] < decades <= SUBLABEL_DECADES and mantissa in (2.0, 5.0):
             return f"{x:g}"
         return ""
 
