@@ -316,7 +316,11 @@ def _main(argv, freeze):
         except SystemExit as stop:          # --help, or a bad option (argparse: exit 2)
             return stop.code
         warnings.showwarning = _warning_line
-        return args.func(args) or 0
+        from . import compile_notice
+        try:
+            return args.func(args) or 0
+        finally:
+            compile_notice.report()
     except InputError as err:   # ScenarioError, OutputError, InitialStateError, bad options
         return _fail(err)
     except BrokenPipeError:         # output piped into head & co.: not an error of ours
@@ -333,11 +337,14 @@ def _parse(argv, freeze):
     those imports create ~140k long-lived objects, and its full passes over them took 0.13 s of
     a 0.88 s start-up (2026-12-21). With ``freeze`` the objects are then frozen (``gc.freeze``)
     and later passes skip them: the first one after start-up took another 0.06 s. ``--help``
-    and a bad option exit before the imports."""
+    and a bad option exit before the imports. On a terminal, a compilation of the engine that
+    runs over a second says so (``compile_notice``)."""
     enabled = gc.isenabled()
     gc.disable()
     try:
         args = build_parser().parse_args(argv)
+        from . import compile_notice
+        compile_notice.install(sys.stderr, cache=os.environ.get("NUMBA_CACHE_DIR"))
         from . import scenarios  # noqa: F401
         if freeze:
             gc.freeze()
