@@ -10,9 +10,12 @@ psi = -pi + 2 pi ((53 i) mod 997) / 997, measured in one run of the bench as:
   process (``bench/lattice_kernel.py``), as the commit's of ``previous``;
 * ``whole_process``: ``standoff mc ch3.s1 --initial lattice.csv --set duration=300`` as a
   subprocess, start-up, compilation cache load and runs.csv included;
+* ``start_up``: the same command for one step (duration = dt), and the whole process's rate
+  less it: what the whole process costs besides the steps, and the rate of the rest;
 * ``numpy_rk4``: the NumPy peer of ``bench.core`` on a subset, extrapolated per step;
-* ``previous`` (with ``against``, a commit of this checkout): the kernel rows and the whole
-  process of that commit, from a git worktree (``bench.worktree``), in the same run.
+* ``previous`` (with ``against``, a commit of this checkout): the kernel rows, the whole
+  process and its start-up of that commit, from a git worktree (``bench.worktree``), in the
+  same run.
 
 With ``rounds`` > 1 (3 with ``against``) the C reference, this package and the commit run in
 turn, in alternating order, and each row is the fastest of its rounds.
@@ -61,25 +64,49 @@ def _c_reference(exe, sc, n_runs):
             "mean_tail_error_m": float(err)}
 
 
-def _whole_process(poses, n_steps, workdir, name, tree=None):
-    """``standoff mc`` of the lattice as a subprocess into ``workdir / name``, of this package or
-    of ``tree``'s sources."""
+def _lattice_csv(poses, workdir):
+    """The lattice's starts as ``standoff mc``'s initial-state CSV in ``workdir``."""
     path = workdir / "lattice.csv"
     if not path.exists():
         with open(path, "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["x", "y", "psi"])
             w.writerows(poses[:, 0, :].tolist())
-    out = workdir / name
-    args = ["-m", "standoff.cli", "mc", "ch3.s1", "--initial", str(path), "--set", "duration=300",
-            "--out", str(out)]
+    return path
+
+
+def _mc_seconds(path, out, duration, tree):
+    """Wall time [s] of ``standoff mc ch3.s1 --initial path --set duration=D --out out`` as a
+    subprocess, of this package or of ``tree``'s sources."""
+    args = ["-m", "standoff.cli", "mc", "ch3.s1", "--initial", str(path), "--set",
+            f"duration={duration!r}", "--out", str(out)]
     t0 = time.perf_counter()
     worktree.run_python(tree, args)
-    secs = time.perf_counter() - t0
+    return time.perf_counter() - t0
+
+
+def _whole_process(sc, poses, workdir, name, tree=None):
+    """``standoff mc`` of the lattice into ``workdir / name``, of this package or of
+    ``tree``'s sources."""
+    out = workdir / name
+    secs = _mc_seconds(_lattice_csv(poses, workdir), out, sc.duration, tree)
     with open(out / "runs.csv") as f:
         errs = [float(r["uavs[0].final_distance_error_m"]) for r in csv.DictReader(f)]
-    return {"steps_per_s": poses.shape[0] * n_steps / secs, "seconds": secs,
+    return {"steps_per_s": poses.shape[0] * sc.n_steps / secs, "seconds": secs,
             "mean_tail_error_m": float(np.mean(errs))}
+
+
+def _start_up(sc, poses, workdir, name, tree=None):
+    """The same command for one step (duration = dt): what the whole process costs besides its
+    steps (interpreter, imports, the kernels' cache load, runs.csv)."""
+    secs = _mc_seconds(_lattice_csv(poses, workdir), workdir / name, sc.dt, tree)
+    return {"steps_per_s": poses.shape[0] / secs, "seconds": secs}
+
+
+def _process_rows(sc, poses, workdir, name, tree=None):
+    """The whole process and its start-up."""
+    return {"whole_process": _whole_process(sc, poses, workdir, name, tree),
+            "start_up": _start_up(sc, poses, workdir, name + "_step", tree)}
 
 
 def _kernel_rows(tree, n_runs):
@@ -92,18 +119,18 @@ def _kernel_rows(tree, n_runs):
 def _ours(sc, poses, workdir, name):
     """This package's kernel rows and whole process."""
     return {"kernel": _kernel_rows(None, poses.shape[0]),
-            "whole_process": _whole_process(poses, sc.n_steps, workdir, name)}
+            **_process_rows(sc, poses, workdir, name)}
 
 
 def _previous(rev, tree, commit, sc, poses, workdir, name):
     """The kernel rows and the whole process of commit ``rev`` checked out at ``tree``."""
     try:
         kernel = _kernel_rows(tree, poses.shape[0])
-        whole = _whole_process(poses, sc.n_steps, workdir, name, tree)
+        process = _process_rows(sc, poses, workdir, name, tree)
     except subprocess.CalledProcessError as err:
         raise InputError(f"--against {rev}: the lattice workload does not run on {commit[:12]}: "
                          f"{worktree.last_error_line(err)}") from None
-    return {"kernel": kernel, "whole_process": whole}
+    return {"kernel": kernel, **process}
 
 
 def _fastest(samples):
@@ -115,6 +142,14 @@ def _fastest(samples):
     if "steps_per_s" in first:
         return max(samples, key=lambda row: row["steps_per_s"])
     return {key: _fastest([s[key] for s in samples]) for key in first}
+
+
+def _start_up_rows(side, n_runs, n_steps):
+    """A side's start-up row, and the steps/s of its whole process less that start-up (the
+    fastest of each over the rounds): the rate of what the whole process adds to it."""
+    whole, start = side["whole_process"], side["start_up"]
+    return {"start_up": start, "whole_process_less_start_up_steps_per_s":
+            n_runs * (n_steps - 1) / (whole["seconds"] - start["seconds"])}
 
 
 def bench_lattice(n_runs=1000, numpy_runs=20, against=None, rounds=None):
@@ -150,6 +185,7 @@ def bench_lattice(n_runs=1000, numpy_runs=20, against=None, rounds=None):
     numpy_rate = numpy_runs * p["n_steps"] / (time.perf_counter() - t0)
     out = {"workload": f"lattice, {n_runs} ch3.s1 runs x {sc.n_steps} steps", "rounds": rounds,
            "c_reference": c_ref, "kernel": kernel, "whole_process": whole,
+           **_start_up_rows(best["ours"], n_runs, sc.n_steps),
            "numpy_rk4_steps_per_s": numpy_rate, "load_average": os.getloadavg()}
     if c_ref is not None:
         out["whole_process_over_c"] = whole["steps_per_s"] / c_ref["steps_per_s"]
@@ -157,7 +193,8 @@ def bench_lattice(n_runs=1000, numpy_runs=20, against=None, rounds=None):
         out["tail_error_relative_difference"] = abs(whole["mean_tail_error_m"]
                                                     / c_ref["mean_tail_error_m"] - 1.0)
     if against:
-        previous = dict(best["previous"], rev=against, commit=checked_out[1])
+        previous = dict(best["previous"], **_start_up_rows(best["previous"], n_runs, sc.n_steps),
+                        rev=against, commit=checked_out[1])
         out["previous"] = previous
         out["kernel_over_previous"] = [k["steps_per_s"] / q["steps_per_s"]
                                        for k, q in zip(kernel, previous["kernel"])]
@@ -192,6 +229,11 @@ def lattice_table(out):
         secs = f"{row['seconds']:8.3f}" if "seconds" in row else f"{'-':>8s}"
         error = f"{row['mean_tail_error_m']:.10g}" if "mean_tail_error_m" in row else "-"
         lines.append(f"  {label:{w}s} {row['steps_per_s']:9.3g} {secs} {ratio}  {error}")
+    for label, side in [("", out)] + ([(f"{out['previous']['commit'][:12]} ", out["previous"])]
+                                      if "previous" in out else []):
+        lines.append(f"  {label}start-up, standoff mc of one step: {side['start_up']['seconds']:.3f} s;"
+                     f" the whole process less it: "
+                     f"{side['whole_process_less_start_up_steps_per_s']:.3g} steps/s")
     one = out["kernel"][0]
     lines += [f"  kernel scaling, {k['threads']} threads over {one['threads']}: "
               f"{k['steps_per_s'] / one['steps_per_s']:.2f}x" for k in out["kernel"][1:]]
