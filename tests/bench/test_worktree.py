@@ -4,6 +4,7 @@ request is one line."""
 
 import ast
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -98,3 +99,14 @@ def test_the_kernel_script_imports_the_standoff_on_the_path():
     # import would fail, or reach this package)
     tree = ast.parse(Path(lattice.lattice_kernel.__file__).read_text())
     assert all(node.level == 0 for node in ast.walk(tree) if isinstance(node, ast.ImportFrom))
+
+
+def test_a_trees_package_gets_its_bytecode(tmp_path):
+    package = tmp_path / "src" / "standoff"
+    (package / "sub").mkdir(parents=True)
+    for f in (package / "a.py", package / "sub" / "b.py"):
+        f.write_text("X = 1\n")
+    worktree.byte_compile(tmp_path)
+    tag = sys.implementation.cache_tag
+    assert (package / "__pycache__" / f"a.{tag}.pyc").is_file()
+    assert (package / "sub" / "__pycache__" / f"b.{tag}.pyc").is_file()

@@ -9,7 +9,8 @@ psi = -pi + 2 pi ((53 i) mod 997) / 997, measured in one run of the bench as:
 * ``kernel``: ``simulate_tracking`` after a warm-up, with 1 and 2 Numba threads, in a fresh
   process (``bench/lattice_kernel.py``), as the commit's of ``previous``;
 * ``whole_process``: ``standoff mc ch3.s1 --initial lattice.csv --set duration=300`` as a
-  subprocess, start-up, compilation cache load and runs.csv included;
+  subprocess, start-up, compilation cache load and runs.csv included, with the package's
+  bytecode written first (``worktree.byte_compile``), as a regular install has it;
 * ``start_up``: the same command for one step (duration = dt), and the whole process's rate
   less it: what the whole process costs besides the steps, and the rate of the rest;
 * ``numpy_rk4``: the NumPy peer of ``bench.core`` on a subset, extrapolated per step;
@@ -165,6 +166,9 @@ def bench_lattice(n_runs=1000, numpy_runs=20, against=None, rounds=None):
     other = worktree.worktree(against) if against else contextlib.nullcontext()
     with tempfile.TemporaryDirectory() as tmp, other as checked_out:
         workdir = Path(tmp)
+        worktree.byte_compile(None)
+        if against:
+            worktree.byte_compile(checked_out[0])
         exe = _build_c_reference(workdir)
         sides = [("ours", lambda name: _ours(sc, poses, workdir, name))]
         if exe is not None:

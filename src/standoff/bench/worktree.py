@@ -7,6 +7,7 @@ package sources (``standoff/__init__.py``), and the worktree's fixed path and fi
 Numba find them again, so a commit is compiled once and then loaded. One side-by-side run per
 commit at a time: a second one would remove the first one's worktree."""
 
+import compileall
 import contextlib
 import os
 import shutil
@@ -64,6 +65,15 @@ def _remove(root, path):
                    capture_output=True)
     shutil.rmtree(path, ignore_errors=True)
     subprocess.run(["git", "-C", str(root), "worktree", "prune"], capture_output=True)
+
+
+def byte_compile(tree):
+    """Write the bytecode of ``tree``'s package, or of this one with ``tree`` None, as a
+    regular install (pip) has it. Where PYTHONDONTWRITEBYTECODE is set (this project's VMs) an
+    editable install's modules are otherwise compiled from source at every start: ~0.1 s of
+    ``standoff mc``'s ~1 s start-up."""
+    package = Path(tree) / "src" / "standoff" if tree is not None else Path(__file__).parents[1]
+    compileall.compile_dir(package, quiet=1)
 
 
 def run_python(tree, args, threads=None):
