@@ -348,6 +348,9 @@ def test_verify_cli_writes_json(tmp_path, capsys):
     lo, hi = data["claims"]["region3.7"]["held_fraction_wilson95"]
     assert 0.0 <= lo <= data["claims"]["region3.7"]["held_fraction"] <= hi <= 1.0
     assert "held_fraction_wilson95" not in data["claims"]["ch4.optimal"]
+    assert capsys.readouterr().out.startswith("ch4.optimal: ")
+    assert main(["verify", "lem3.3", "--runs", "2"]) == 0
+    assert capsys.readouterr().out.splitlines()[-1].startswith("verify: 1 claim, ")
 
 
 @pytest.mark.parametrize("argv", [["verify", "nope"], ["verify", "--runs", "0"],

@@ -43,7 +43,8 @@ def cmd_verify(args):
     records = run_claims(args.claims, args.runs, args.seed, args.dask, args.out,
                          progress=sys.stderr.isatty(), sets=args.set)
     failed = failed_claims(records)
-    print(f"verify: {len(records)} claims, {time.perf_counter() - t0:.1f} s"
+    n = len(records)
+    print(f"verify: {n} claim{'' if n == 1 else 's'}, {time.perf_counter() - t0:.1f} s"
           + (f"; proven claims with a violated case: {', '.join(failed)}" if failed else ""))
     if args.out is not None:
         print(f"  -> {Path(args.out) / 'verification.json'}")
