@@ -114,11 +114,27 @@ def test_out_under_a_file_or_unusable(tmp_path):
     _one_line(["run", CH3, "--out", str(tmp_path / "a\0b")], "--out")
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
-def test_out_in_an_unwritable_folder(tmp_path):
+@pytest.fixture
+def unwritable(tmp_path):
+    """A folder the test's user cannot write into: mode 0500, and for root (who writes through
+    modes, as CI does) immutable too (chattr +i), undone after the test."""
     ro = tmp_path / "ro"
     ro.mkdir(mode=0o500)
-    _one_line(["run", CH3, "--out", str(ro / "o")], "is not writable")
+    if os.geteuid() != 0:
+        yield ro
+        return
+    made = subprocess.run(["chattr", "+i", str(ro)], capture_output=True, text=True)
+    if made.returncode != 0:
+        pytest.skip(f"root writes into read-only folders, and chattr +i failed: {made.stderr}")
+    try:
+        yield ro
+    finally:
+        subprocess.run(["chattr", "-i", str(ro)], check=True)
+
+
+def test_out_in_an_unwritable_folder(unwritable):
+    _one_line(["run", CH3, "--out", str(unwritable / "o")], "is not writable")
+    assert not any(unwritable.iterdir())
 
 
 def test_mc_csv_with_a_huge_cell_or_run_id(tmp_path):
