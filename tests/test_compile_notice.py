@@ -41,8 +41,8 @@ def test_the_outermost_compilation_is_named_with_its_law_and_the_cache_once():
     _compile(notice)
     lines = out.getvalue().splitlines()
     name = f"{__name__}._fresh.<locals>.outer for law 'saturated'"
-    assert lines == [f"standoff: compiling {name} (its first run; cached after, in /the/cache) ...",
-                     f"standoff: compiling {name} (its first run) ..."]
+    assert lines == [f"standoff: compiling {name} (not in the cache yet; cached after, in "
+                     "/the/cache) ...", f"standoff: compiling {name} (not in the cache yet) ..."]
     notice.report()
     summary = out.getvalue().splitlines()[2:]
     assert len(summary) == 1 and summary[0].startswith("standoff: ")

@@ -66,7 +66,7 @@ class CompileNotice(event.Listener):
         with self._lock:
             where = f"; cached after, in {self.cache}" if self.cache and not self.announced else ""
             self.announced += 1
-        self._write(f"standoff: compiling {subject} (its first run{where}) ...")
+        self._write(f"standoff: compiling {subject} (not in the cache yet{where}) ...")
 
     def report(self):
         """The line on the compilations since the last report, if one was announced."""

@@ -235,8 +235,8 @@ def lattice_table(out):
         lines.append(f"  {label:{w}s} {row['steps_per_s']:9.3g} {secs} {ratio}  {error}")
     for label, side in [("", out)] + ([(f"{out['previous']['commit'][:12]} ", out["previous"])]
                                       if "previous" in out else []):
-        lines.append(f"  {label}start-up, standoff mc of one step: {side['start_up']['seconds']:.3f} s;"
-                     f" the whole process less it: "
+        lines.append(f"  {label}start-up, standoff mc of one step: "
+                     f"{side['start_up']['seconds']:.3f} s; the whole process less it: "
                      f"{side['whole_process_less_start_up_steps_per_s']:.3g} steps/s")
     one = out["kernel"][0]
     lines += [f"  kernel scaling, {k['threads']} threads over {one['threads']}: "
