@@ -123,9 +123,13 @@ def unwritable(tmp_path):
     if os.geteuid() != 0:
         yield ro
         return
-    made = subprocess.run(["chattr", "+i", str(ro)], capture_output=True, text=True)
-    if made.returncode != 0:
-        pytest.skip(f"root writes into read-only folders, and chattr +i failed: {made.stderr}")
+    try:
+        made = subprocess.run(["chattr", "+i", str(ro)], capture_output=True, text=True)
+        failure = made.stderr if made.returncode else None
+    except OSError as err:                      # no chattr (e2fsprogs) on this machine
+        failure = str(err)
+    if failure is not None:
+        pytest.skip(f"root writes into read-only folders, and chattr +i failed: {failure}")
     try:
         yield ro
     finally:
