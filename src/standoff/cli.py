@@ -12,6 +12,7 @@ import gc
 import os
 import signal
 import sys
+import textwrap
 import threading
 import warnings
 from pathlib import Path
@@ -134,11 +135,23 @@ def _within_budget(name, overrides, args):
     return sc
 
 
+def claim_lines(results, overrides):
+    """``standoff run``'s lines for its scenario's claims. A run with ``--set`` overrides is not
+    the scenario its claims were written for (another law, gain, duration...): a first line
+    names the overrides, and a claim "holds" or "does not hold" on it, where on the scenario as
+    written it is "pass" or "not reproduced"."""
+    if overrides and results:
+        yield f"  claims of {results[0].scenario} as written, checked on this run with {', '.join(overrides)}:"
+    for c in results:
+        word = c.outcome if overrides else c.verdict
+        yield f"  [{word}] {textwrap.shorten(c.text, 72, placeholder=' ...')} — {c.check}, measured {c.measured}"
+
+
 def cmd_run(args):
     from .fileio import check_output_dir, prepare_output_dir
     from .report.outputs import write_run
     from .scenarios.metrics import failure_line
-    from .scenarios.runner import claims, run
+    from .scenarios.runner import claims, reference_metrics, referenced, run
 
     if args.out is not None:
         check_output_dir(args.out, force=args.force)
@@ -155,9 +168,13 @@ def cmd_run(args):
           f"{len(files)} figure(s)")
     if "real_time_factor" in m:                  # a 6-DOF (fdm) flight
         print(f"  6-DOF flight: {m['real_time_factor']:.0f}x real time ({m['wall_time_s']:.1f} s wall clock)")
-    for c in claims(srun):
-        if "reference" not in c.check:
-            print(f"  [{c.verdict}] {c.text[:70]} — {c.check}, measured {c.measured}")
+    others, ids = {}, referenced(sc)
+    if ids and not srun.failed:
+        _say(f"standoff: running {', '.join(ids)} too: a claim of {sc.id} compares with "
+             f"{'it' if len(ids) == 1 else 'them'}")
+        others = reference_metrics(sc)
+    for line in claim_lines(claims(srun, others), args.set):
+        print(line)
     if srun.failed:
         _say(f"standoff: error: {failure_line(sc.id, srun.failure)}")
         return EXIT_RUN_FAILED

@@ -34,6 +34,17 @@ class ClaimResult:
             return "pass"
         return RUN_FAILED if self.check.endswith(RUN_FAILED) else "not reproduced"
 
+    @property
+    def outcome(self):
+        """The verdict on a run other than the scenario as written (``--set``), which reproduces
+        nothing: 'holds', 'does not hold', 'not measurable (run failed)' or 'not measurable'
+        (the run has no such metric: another law's has no Lemma 3.3 ratio)."""
+        if self.holds:
+            return "holds"
+        if self.check.endswith(RUN_FAILED):
+            return RUN_FAILED
+        return "not measurable" if self.measured is None else "does not hold"
+
 
 def _leaf_paths(schema, prefix=""):
     """Every valid metric path of a schema (for did-you-mean hints)."""

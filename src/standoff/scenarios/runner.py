@@ -7,6 +7,7 @@ from ..analysis.tracking import feasibility_warnings
 from .budget import DEFAULT_BUDGET_BYTES, check_recording
 from .claims import evaluate
 from .metrics import COMPLETED, scenario_metrics
+from .registry import load_scenario
 
 
 def _simulate_tracking(scenario, record=True):
@@ -93,3 +94,19 @@ def run(scenario, record=True, recording_budget=DEFAULT_BUDGET_BYTES):
 def claims(scenario_run, others=None):
     """Evaluate the scenario's claims on its metrics."""
     return evaluate(scenario_run.scenario, scenario_run.metrics, others)
+
+
+def referenced(scenario):
+    """Ids of the scenarios whose metrics a claim of ``scenario`` compares with (``reference``)."""
+    return sorted({c.reference.partition(":")[0] for c in scenario.claims if c.reference})
+
+
+def reference_metrics(scenario):
+    """id -> metrics of each shipped scenario a claim of ``scenario`` compares with, each run as
+    ``standoff reproduce`` runs it (recorded, its own assumption warnings not repeated)."""
+    out = {}
+    for sid in referenced(scenario):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", AssumptionWarning)
+            out[sid] = run(load_scenario(sid)).metrics
+    return out
