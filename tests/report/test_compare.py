@@ -158,3 +158,33 @@ def test_the_distance_figure_has_a_panel_per_law_and_their_median_errors_on_a_lo
         assert "no finite run" in [x.get_text() for x in panels[2].texts]
     finally:
         plt.close(fig)
+
+
+def _reference_gif(all_runs, path):
+    """The same figure and frames animated by matplotlib itself: FuncAnimation, each frame drawn
+    whole, saved by PillowWriter (what compare wrote before blitting)."""
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    from standoff.report import compare
+    from standoff.report.figures import STYLE
+
+    with plt.rc_context(STYLE):
+        fig, lines, heads, title = compare.first_start_figure(all_runs)
+        FuncAnimation(fig, lambda n: compare.first_start_frame(all_runs, lines, heads, title, n),
+                      frames=compare.gif_frames(all_runs), blit=False).save(
+            path, writer=PillowWriter(fps=compare.GIF_FPS))
+        plt.close(fig)
+
+
+def test_the_blitted_gif_is_matplotlibs_animation_byte_for_byte(tmp_path):
+    from PIL import Image
+
+    from standoff.report.compare import animate_first_start
+
+    poses = draw_initial_poses(1, 5, 400.0)
+    runs = [fly_law(law, law_scenario("ch3.s1", SHORT, law), poses) for law in ("thesis", "gvf", "l1")]
+    animate_first_start(runs, tmp_path / "ours.gif")
+    _reference_gif(runs, tmp_path / "reference.gif")
+    assert (tmp_path / "ours.gif").read_bytes() == (tmp_path / "reference.gif").read_bytes()
+    assert Image.open(tmp_path / "ours.gif").n_frames == 4          # GIF_FRAMES (conftest)

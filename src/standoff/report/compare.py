@@ -27,6 +27,7 @@ import io
 import math
 import sys
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -61,8 +62,9 @@ START_RADII = 5.0
 BATCH = 8
 #: Sample interval of the histories kept for the figures [s].
 FIGURE_SAMPLE_S = 0.5
-#: Frames of the animated GIF.
+#: Frames of the animated GIF, and its frame rate [1/s].
 GIF_FRAMES = 60
+GIF_FPS = 10
 
 
 @dataclass(frozen=True)
@@ -417,47 +419,81 @@ def plot_trajectories(all_runs, path):
             plt.close(fig)
 
 
-def animate_first_start(all_runs, path):
-    """Animated GIF of every law flying run 0's start, in the target's frame (PillowWriter)."""
+def first_start_figure(all_runs):
+    """The GIF's figure, in the target's frame, before its first frame: (fig, lines, heads,
+    title), a line and a head of each law's run 0 (empty), and the title to set a frame."""
     import matplotlib.pyplot as plt
-    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    rd = all_runs[0].scenario.guidance.standoff_radius
+    fig, ax = plt.subplots(figsize=(5.0, 5.0))
+    circle = np.linspace(0.0, 2 * math.pi, 361)
+    ax.plot(rd * np.cos(circle), rd * np.sin(circle), "k:", linewidth=1)
+    span = _frame_span(rd, np.concatenate([r.x_r[:, 0, 0] for r in all_runs]),
+                       np.concatenate([r.y_r[:, 0, 0] for r in all_runs]))
+    ax.set_xlim(-span, span)
+    ax.set_ylim(-span, span)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x_r [m]")
+    ax.set_ylabel("y_r [m]")
+    lines = [ax.plot([], [], color=f"C{k}", label=r.law)[0] for k, r in enumerate(all_runs)]
+    heads = [ax.plot([], [], "o", color=f"C{k}", ms=4)[0] for k in range(len(all_runs))]
+    ax.legend(loc="upper right")
+    title = ax.set_title("")
+    fig.tight_layout()
+    return fig, lines, heads, title
+
+
+def first_start_frame(all_runs, lines, heads, title, n):
+    """Set the GIF's frame of step ``n``: each law's path up to it, its head, the time."""
+    for line, head, r in zip(lines, heads, all_runs):
+        line.set_data(r.x_r[:n, 0, 0], r.y_r[:n, 0, 0])
+        head.set_data(r.x_r[n - 1:n, 0, 0], r.y_r[n - 1:n, 0, 0])
+    title.set_text(f"{all_runs[0].scenario.id}, run 0: t = {all_runs[0].t[n - 1]:.0f} s")
+
+
+def gif_frames(all_runs):
+    """The steps drawn in the GIF: GIF_FRAMES, evenly spread, the last one included."""
+    return np.unique(np.linspace(1, len(all_runs[0].t), GIF_FRAMES).astype(int))
+
+
+def animate_first_start(all_runs, path):
+    """Animated GIF of every law flying run 0's start, in the target's frame.
+
+    Blitted: the axes, circle and labels are drawn once, and each frame restores them and draws
+    only the moving artists (in a full draw's order), at the save dpi; each frame's palette is
+    chosen (Pillow's adaptive palette, as its GIF writer does for an RGB frame) on a thread
+    pool while the next is drawn. The GIF is the one matplotlib's ``FuncAnimation`` saved by
+    ``PillowWriter`` gives, byte for byte (tested), without its two whole-figure draws a frame."""
+    import matplotlib.pyplot as plt
+    from PIL import Image
 
     from .figures import STYLE
 
-    rd = all_runs[0].scenario.guidance.standoff_radius
-    t = all_runs[0].t
-    frames = np.unique(np.linspace(1, len(t), GIF_FRAMES).astype(int))
-    with plt.rc_context(STYLE):
-        fig, ax = plt.subplots(figsize=(5.0, 5.0))
+    with plt.rc_context(STYLE), ThreadPoolExecutor() as pool:
+        fig, lines, heads, title = first_start_figure(all_runs)
         try:
-            circle = np.linspace(0.0, 2 * math.pi, 361)
-            ax.plot(rd * np.cos(circle), rd * np.sin(circle), "k:", linewidth=1)
-            span = _frame_span(rd, np.concatenate([r.x_r[:, 0, 0] for r in all_runs]),
-                               np.concatenate([r.y_r[:, 0, 0] for r in all_runs]))
-            ax.set_xlim(-span, span)
-            ax.set_ylim(-span, span)
-            ax.set_aspect("equal")
-            ax.set_xlabel("x_r [m]")
-            ax.set_ylabel("y_r [m]")
-            lines = [ax.plot([], [], color=f"C{k}", label=r.law)[0] for k, r in enumerate(all_runs)]
-            heads = [ax.plot([], [], "o", color=f"C{k}", ms=4)[0] for k in range(len(all_runs))]
-            ax.legend(loc="upper right")
-            label = ax.set_title("")
-            fig.tight_layout()
-
-            def draw(n):
-                for line, head, r in zip(lines, heads, all_runs):
-                    line.set_data(r.x_r[:n, 0, 0], r.y_r[:n, 0, 0])
-                    head.set_data(r.x_r[n - 1:n, 0, 0], r.y_r[n - 1:n, 0, 0])
-                label.set_text(f"{all_runs[0].scenario.id}, run 0: t = {t[n - 1]:.0f} s")
-                return lines + heads + [label]
-
-            anim = FuncAnimation(fig, draw, frames=frames, blit=False)
-            tmp = Path(str(path) + ".part.gif")
-            anim.save(tmp, writer=PillowWriter(fps=10))
-            tmp.replace(path)
+            moving = [*lines, *heads, fig.axes[0].get_legend(), title]
+            for artist in moving:
+                artist.set_animated(True)
+            fig.set_dpi(plt.rcParams["savefig.dpi"])
+            fig.canvas.draw()
+            background = fig.canvas.copy_from_bbox(fig.bbox)
+            images = []
+            for n in gif_frames(all_runs):
+                first_start_frame(all_runs, lines, heads, title, n)
+                fig.canvas.restore_region(background)
+                for artist in moving:
+                    fig.axes[0].draw_artist(artist)
+                rgb = Image.frombuffer("RGBA", fig.canvas.get_width_height(),
+                                       bytes(fig.canvas.buffer_rgba())).convert("RGB")
+                images.append(pool.submit(rgb.convert, "P", palette=Image.Palette.ADAPTIVE))
         finally:
             plt.close(fig)
+    images = [f.result() for f in images]
+    buf = io.BytesIO()
+    images[0].save(buf, format="gif", save_all=True, append_images=images[1:],
+                   duration=1000 // GIF_FPS, loop=0)
+    atomic_write_bytes(path, buf.getvalue())
 
 
 def check_laws(laws):
