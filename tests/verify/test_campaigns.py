@@ -416,3 +416,16 @@ print(md)
     assert "held 3, violated 0, inconclusive 1 of 4" in rows[0] and "\\|T\\| < v0" in rows[0]
     assert "95 % Wilson [0.237, 0.763]" in rows[1]
     assert all("inconclusive: x" in r and "`standoff run ch3.s1`" in r for r in rows)
+
+
+def test_verify_with_overrides_says_its_counts_are_of_the_changed_closed_loop(tmp_path, capsys):
+    # GIVEN thm3.1 flown with (3.8)'s k cut 40-fold: its mutation, which violates the envelope
+    rc = main(["verify", "thm3.1", "--runs", "8", "--set", vc.SLOW_GAIN[0], "--out", str(tmp_path)])
+    out = capsys.readouterr().out.splitlines()
+    # THEN the violation exits 1, and the first and last lines say that the claim was checked
+    # on the changed closed loop, not that the theorem failed
+    assert rc == 1
+    assert out[0].startswith(f"verify: every case flown with {vc.SLOW_GAIN[0]}; a claim's statement")
+    assert out[-2].endswith("; proven claims whose predicate a case violated with the overrides: thm3.1")
+    rec = json.loads((tmp_path / "verification.json").read_text())["claims"]["thm3.1"]
+    assert rec["overrides"] == [vc.SLOW_GAIN[0]] and rec["violated"] > 0

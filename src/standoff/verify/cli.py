@@ -44,8 +44,10 @@ def cmd_verify(args):
                          progress=sys.stderr.isatty(), sets=args.set)
     failed = failed_claims(records)
     n = len(records)
+    what = ("proven claims whose predicate a case violated with the overrides" if args.set
+            else "proven claims with a violated case")
     print(f"verify: {n} claim{'' if n == 1 else 's'}, {time.perf_counter() - t0:.1f} s"
-          + (f"; proven claims with a violated case: {', '.join(failed)}" if failed else ""))
+          + (f"; {what}: {', '.join(failed)}" if failed else ""))
     if args.out is not None:
         print(f"  -> {Path(args.out) / 'verification.json'}")
     return EXIT_FAILED if failed else 0

@@ -116,6 +116,10 @@ def run_claims(ids, runs=None, seed=0, dask=None, out=None, progress=True, log=p
     from .campaigns import CAMPAIGNS
 
     records, results = {}, {}
+    if sets:
+        log(f"verify: every case flown with {', '.join(sets)}; a claim's statement and proof are "
+            "for the scenario as written, so its counts say whether this closed loop meets the "
+            "claim's predicate")
     client = owned = None
     if dask is not None:
         client, owned = _client(dask)
@@ -129,6 +133,8 @@ def run_claims(ids, runs=None, seed=0, dask=None, out=None, progress=True, log=p
             r = run_campaign(c, runs=runs, seed=seed, client=client, progress=progress,
                              mutation=tuple(sets))
             results[cid], records[cid] = r, campaign_record(r)
+            if sets:
+                records[cid]["overrides"] = list(sets)
             log(f"{cid}: {counts_text(records[cid])}; worst {r.worst_outcome}, margin "
                 f"{r.worst_margin:.4g}; {r.elapsed_s:.1f} s")
     finally:
