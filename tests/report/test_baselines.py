@@ -19,8 +19,13 @@ def small(monkeypatch):
 
 # w_max below (3.7) and |T| = 1.2 v0 warn, as they should
 @pytest.mark.filterwarnings("ignore::standoff.scenarios.runner.AssumptionWarning")
-def test_section_has_the_three_campaigns_and_quotes_the_measured_table(small, tmp_path):
+def test_section_has_the_three_campaigns_and_quotes_the_measured_table(small, tmp_path, capsys):
     md, page = baselines.baselines_section(tmp_path, None)
+    # a line as each campaign ends: (i) 2 scenarios, (ii) 2 speed ratios and 2 w_max
+    done = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("baselines: ")]
+    assert [ln.split(",")[0] for ln in done] == ["baselines: ch3.s1", "baselines: ch4.s1",
+                                                 "baselines: speed_0", "baselines: speed_1.2",
+                                                 "baselines: wmax_0.95", "baselines: wmax_1.05"]
     for heading in ("### (i)", "### (ii)", "### (iii)", "### Where each law is best"):
         assert heading in md
     laws, missing = baselines.available_laws()

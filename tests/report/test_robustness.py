@@ -18,9 +18,13 @@ def small(monkeypatch):
 
 
 @pytest.mark.filterwarnings("ignore::standoff.scenarios.runner.AssumptionWarning")
-def test_section_has_every_panel_and_quotes_its_tables(small, tmp_path):
+def test_section_has_every_panel_and_quotes_its_tables(small, tmp_path, capsys):
     md, page = rob.robustness_section(tmp_path, None)
     laws, _ = available_laws()
+    done = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("robustness: ")]
+    assert len(done) == 2 * len(rob.PANELS)                 # a line as each case ends
+    assert done[-1].startswith(f"robustness: {rob.PANELS[-1].name}, {rob.PANELS[-1].cases[-1][0]}: "
+                               f"{len(laws)} laws x 2 runs, ")
     for panel in rob.PANELS:
         assert f"### {panel.title}" in md
         assert (tmp_path / "robustness" / f"{panel.name}.png").stat().st_size > 10_000

@@ -14,6 +14,7 @@ Outputs in ``OUT/baselines/<campaign>/`` (the files of ``standoff compare``) and
 """
 
 import math
+import time
 
 from ..analysis.tracking import required_heading_rate
 from ..control.registry import HEADING_LAWS
@@ -49,9 +50,13 @@ def speed_overrides(ratio, airspeed):
 
 
 def _campaign(out, name, source, overrides, laws, runs, figures):
-    """Rows of one compare campaign, written into out/<name>."""
-    return compare(source, laws, out / name, overrides=[*OVERRIDES, *overrides], runs=runs,
+    """Rows of one compare campaign, written into out/<name>; a line says when it is done."""
+    t0 = time.perf_counter()
+    rows = compare(source, laws, out / name, overrides=[*OVERRIDES, *overrides], runs=runs,
                    seed=SEED, force=True, progress=False, figures=figures)
+    print(f"baselines: {name}, {len(laws)} laws x {runs} runs, {time.perf_counter() - t0:.1f} s",
+          flush=True)
+    return rows
 
 
 def where_each_law_is_best(tables):

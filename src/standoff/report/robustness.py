@@ -18,6 +18,7 @@ text comes from those tables. Outputs in ``OUT/robustness/<panel>/<case>/`` (the
 ``standoff compare``) and ``OUT/robustness/<panel>.png``.
 """
 
+import time
 from dataclasses import dataclass
 
 from ..scenarios.registry import load_scenario
@@ -86,10 +87,13 @@ def run_panel(out, panel, laws):
     """[(label, rows)] of ``panel``: one compare campaign per case, written into out/<panel>/."""
     results = []
     for k, (label, overrides) in enumerate(panel.cases):
+        t0 = time.perf_counter()
         rows = compare(BASE, laws, out / panel.name / f"case_{k}",
                        overrides=[f"duration={DURATION!r}", *OVERRIDES, *overrides], runs=RUNS,
                        seed=SEED, force=True, progress=False, figures=False)
         results.append((label, rows))
+        print(f"robustness: {panel.name}, {label}: {len(laws)} laws x {RUNS} runs, "
+              f"{time.perf_counter() - t0:.1f} s", flush=True)
     return results
 
 
