@@ -21,21 +21,39 @@ __version__ = "0.1.0"
 STALE_CACHE_AGE = 30 * 86400.0
 
 
+#: The sources compiled code is built from: the layers below ``scenarios`` and the two modules
+#: they import. The kernel cache is keyed by these alone, so an edit of a command, a report or
+#: a campaign keeps the compiled kernels; tests/test_kernel_cache.py checks that no compiled
+#: function lives elsewhere and that these import nothing else of the package.
+KERNEL_SOURCES = ("models", "estimators", "guidance", "control", "simulation", "analysis",
+                  "numerics.py", "errors.py")
+
+
+def kernel_sources_digest(package):
+    """Hex SHA-1 of the ``KERNEL_SOURCES`` files under the folder ``package``, path by path."""
+    digest = hashlib.sha1()
+    for name in KERNEL_SOURCES:
+        path = Path(package) / name
+        for source in sorted(path.rglob("*.py")) if path.is_dir() else [path]:
+            digest.update(source.relative_to(package).as_posix().encode() + b"\0")
+            digest.update(source.read_bytes())
+    return digest.hexdigest()
+
+
 def _kernel_cache_dir():
-    """Numba's on-disk cache, keyed by a hash of this package's sources.
+    """Numba's on-disk cache, keyed by a hash of the sources compiled code is built from.
 
     Numba invalidates a cached kernel when its own file changes, not when a law it calls from
     another file does: after an update a stale compiled law could run. A cache folder per
-    source hash rules that out. Its time stamp is its last use; making a new one removes those
-    of other versions unused for ``STALE_CACHE_AGE``. ``NUMBA_CACHE_DIR`` set by the user wins.
+    hash of ``KERNEL_SOURCES`` rules that out. Its time stamp is its last use; making a new one
+    removes those of other versions unused for ``STALE_CACHE_AGE``. ``NUMBA_CACHE_DIR`` set by
+    the user wins.
     """
     if os.environ.get("NUMBA_CACHE_DIR"):
         return None
-    digest = hashlib.sha1()
-    for path in sorted(Path(__file__).parent.rglob("*.py")):
-        digest.update(path.read_bytes())
     base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    folder = base / "standoff" / f"numba-{__version__}-{digest.hexdigest()[:16]}"
+    digest = kernel_sources_digest(Path(__file__).parent)
+    folder = base / "standoff" / f"numba-{__version__}-{digest[:16]}"
     try:
         os.utime(folder)
     except FileNotFoundError:

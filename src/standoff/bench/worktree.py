@@ -3,8 +3,9 @@ folder, and Python processes run on its sources (``standoff bench --lattice --ag
 benchmarks/ab.py).
 
 Each commit keeps its own compiled kernels: the kernel cache folder is keyed by a hash of the
-package sources (``standoff/__init__.py``), and the worktree's fixed path and file times let
-Numba find them again, so a commit is compiled once and then loaded. One side-by-side run per
+sources compiled code is built from (``standoff.KERNEL_SOURCES``), Numba's index by a source
+file's path and time, and the worktree's fixed path and file times let Numba find them again,
+so a commit is compiled once and then loaded. One side-by-side run per
 commit at a time: a second one would remove the first one's worktree."""
 
 import compileall
