@@ -170,8 +170,8 @@ def cmd_run(args):
         print(f"  6-DOF flight: {m['real_time_factor']:.0f}x real time ({m['wall_time_s']:.1f} s wall clock)")
     others, ids = {}, referenced(sc)
     if ids and not srun.failed:
-        _say(f"standoff: running {', '.join(ids)} too: a claim of {sc.id} compares with "
-             f"{'it' if len(ids) == 1 else 'them'}")
+        _say(f"standoff: running {', '.join(ids)} too, as shipped: a claim of {sc.id} compares "
+             f"with {'it' if len(ids) == 1 else 'them'}")
         others = reference_metrics(sc)
     for line in claim_lines(claims(srun, others), args.set):
         print(line)

@@ -17,7 +17,7 @@ def test_a_claim_against_another_scenario_runs_it(tmp_path, capsys):
     # THEN ch3.s3b runs too, and the claim is checked against its own run's metric, as the
     # thesis states it (s3a's error far above s3b's); before, it printed "not reproduced"
     captured = capsys.readouterr()
-    assert "running ch3.s3b too: a claim of ch3.s3a compares with it" in captured.err
+    assert "running ch3.s3b too, as shipped: a claim of ch3.s3a compares with it" in captured.err
     line = next(x for x in captured.out.splitlines() if "x ch3.s3b:" in x)
     assert a > 10 * b and line.startswith("  [pass]") and f"measured {a!r}" in line
 

@@ -82,6 +82,8 @@ CASES = [
     ("inf-wind", _sub("wind_velocity = [-5.0, -2.0]", "wind_velocity = [-inf, -2.0]"),
      ["world.wind_velocity[0]:", "finite"]),
     ("nan-claim-value", _sub("value = 0.5", "value = nan"), ["claims[1].value:", "finite"]),
+    ("unknown-claim-reference", _sub("value = 0.5", 'reference = "ch9.s9:uavs[0].final_distance_error_m"'),
+     ["claims[1].reference:", "no shipped scenario 'ch9.s9'"]),
     ("unknown-top-key", _put(3, "durration"), ["unknown key 'durration'", "did you mean 'duration'"]),
     ("unknown-section-key", _sub("max_heading_rate = 0.5", "max_headingrate = 0.5"),
      ["uav: unknown key 'max_headingrate'", "did you mean 'max_heading_rate'"]),
