@@ -77,18 +77,14 @@ def _path_problem(schema, path):
 _REFERENCE = re.compile(r"[A-Za-z0-9_.\-]+:[A-Za-z_][A-Za-z0-9_.\[\]]*")
 
 
-def _shipped_ids():
-    from .registry import shipped          # the registry loads scenarios through this module
-
-    return shipped()
-
-
 def claim_problems(scenario):
     """One line per claim whose metric path, value or reference does not fit the metric schema
     of the scenario's kind (``metrics.metric_schema``, every key a setting of this scenario may
     write): a misspelt path, a number compared with a text
     metric or the reverse, a claim with neither a value nor a reference, a reference to no
     shipped scenario."""
+    from .registry import shipped          # the registry loads scenarios through this module
+
     schema = metric_schema(scenario, every=True)
     out = []
     for k, c in enumerate(scenario.claims):
@@ -104,7 +100,7 @@ def claim_problems(scenario):
                 out.append(f"{where}: has both a value and a reference; give one")
             elif _REFERENCE.fullmatch(c.reference) is None:
                 out.append(f"{where}.reference: {c.reference[:60]!r} is not 'scenario_id:metric_path'")
-            elif c.reference.partition(":")[0] not in _shipped_ids():
+            elif c.reference.partition(":")[0] not in shipped():
                 out.append(f"{where}.reference: no shipped scenario "
                            f"'{c.reference.partition(':')[0][:60]}' (see standoff list)")
         elif c.value is None:
