@@ -38,7 +38,7 @@ def test_copied_law_flies_from_another_directory(tmp_path, monkeypatch, capsys):
     # AND ch3.s1's claims, written for (3.8), are checked on this run, not "reproduced": the
     # overrides named, the 0.5 m claim as the metric says, (3.8)'s Lemma 3.3 ratio not measurable
     out = capsys.readouterr().out
-    assert f"claims of ch3.s1 as written, checked on this run with control.heading_law=" in out
+    assert "claims of ch3.s1 as written, checked on this run with control.heading_law=" in out
     assert "[pass]" not in out and "[not reproduced]" not in out
     converged = next(line for line in out.splitlines() if "final_distance_error_m < 0.5" in line)
     assert converged.startswith("  [holds]" if m["final_distance_error_m"] < 0.5 else "  [does not hold]")
