@@ -429,3 +429,14 @@ def test_verify_with_overrides_says_its_counts_are_of_the_changed_closed_loop(tm
     assert out[-2].endswith("; proven claims whose predicate a case violated with the overrides: thm3.1")
     rec = json.loads((tmp_path / "verification.json").read_text())["claims"]["thm3.1"]
     assert rec["overrides"] == [vc.SLOW_GAIN[0]] and rec["violated"] > 0
+
+
+def test_the_histogram_title_names_the_overrides():
+    from standoff.verify.records import histogram_title
+
+    # margins 0.5, 1 and -0.1, none violated: 2 held, 1 inconclusive
+    columns = {"margin": np.array([0.5, 1.0, -0.1]), "violated": np.zeros(3)}
+    r = cp.CampaignResult(vc.CAMPAIGNS["thm3.1"], 0, columns, 0, {}, "", 0.0)
+    with_sets = dataclasses.replace(r, mutation=(vc.SLOW_GAIN[0],))
+    assert histogram_title(r) == "thm3.1: 2 held, 0 violated, 1 inconclusive"
+    assert histogram_title(with_sets).endswith(f"\nflown with {vc.SLOW_GAIN[0]}")

@@ -4,6 +4,7 @@ margin histograms. Imported by ``verify.cli`` (lazily, inside the command) and `
 
 import json
 import math
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +33,7 @@ def _reason(result):
 
 
 def campaign_record(result):
-    """The verification.json entry of one ``CampaignResult``."""
+    """The verification.json entry of one ``CampaignResult`` (``overrides``: its ``--set``)."""
     c = result.campaign
     rec = {"statement": c.statement, "proven": c.proven, "cases": result.cases,
            "held": result.held, "violated": result.violated, "inconclusive": result.inconclusive,
@@ -44,6 +45,8 @@ def campaign_record(result):
            "horizon_rule": c.horizon_rule, "mutation": list(c.mutation),
            "mutation_note": c.mutation_note, "seed": result.seed,
            "elapsed_s": round(result.elapsed_s, 3)}
+    if result.mutation:
+        rec["overrides"] = list(result.mutation)
     if not c.proven:
         lo, hi = wilson_interval(result.held, result.cases)
         rec["held_fraction"] = result.held / result.cases
@@ -84,6 +87,16 @@ def margin_bin_edges(margins):
     return np.linspace(lo, hi, min(60, bins) + 1)
 
 
+def histogram_title(result):
+    """The counts, and on a second line the overrides every case flew with (``--set``)."""
+    title = (f"{result.campaign.id}: {result.held} held, {result.violated} violated, "
+             f"{result.inconclusive} inconclusive")
+    if result.mutation:
+        title += "\n" + textwrap.shorten("flown with " + ", ".join(result.mutation), 90,
+                                          placeholder=" ...")
+    return title
+
+
 def write_histogram(result, path):
     """Histogram PNG of the campaign's margins (0 = the claim's threshold)."""
     import matplotlib
@@ -99,8 +112,7 @@ def write_histogram(result, path):
     ax.axvline(0.0, color="C3", ls="--", label="threshold (held: margin >= 0)")
     ax.set_xlabel(result.campaign.margin_label)
     ax.set_ylabel("cases")
-    ax.set_title(f"{result.campaign.id}: {result.held} held, {result.violated} violated, "
-                 f"{result.inconclusive} inconclusive", fontsize=10)
+    ax.set_title(histogram_title(result), fontsize=10)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
@@ -133,8 +145,6 @@ def run_claims(ids, runs=None, seed=0, dask=None, out=None, progress=True, log=p
             r = run_campaign(c, runs=runs, seed=seed, client=client, progress=progress,
                              mutation=tuple(sets))
             results[cid], records[cid] = r, campaign_record(r)
-            if sets:
-                records[cid]["overrides"] = list(sets)
             log(f"{cid}: {counts_text(records[cid])}; worst {r.worst_outcome}, margin "
                 f"{r.worst_margin:.4g}; {r.elapsed_s:.1f} s")
     finally:
