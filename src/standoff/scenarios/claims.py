@@ -7,6 +7,7 @@ import re
 from dataclasses import dataclass
 
 from .metrics import COMPLETED, Metric, metric_at, metric_schema
+from .registry import shipped
 
 _OPS = {"<": operator.lt, "<=": operator.le, ">": operator.gt, ">=": operator.ge,
         "==": operator.eq, "!=": operator.ne}
@@ -83,8 +84,6 @@ def claim_problems(scenario):
     write): a misspelt path, a number compared with a text
     metric or the reverse, a claim with neither a value nor a reference, a reference to no
     shipped scenario."""
-    from .registry import shipped          # the registry loads scenarios through this module
-
     schema = metric_schema(scenario, every=True)
     out = []
     for k, c in enumerate(scenario.claims):
