@@ -92,7 +92,7 @@ def main():
         prm[:, tk.P_DECAY_RATE] = 0.0
     F = tk.batch_features(prm, np.zeros((n, 0, tk.D_COUNT)))
     p = np.ascontiguousarray(prm.T)
-    law, lp = sc.control.law, np.tile(sc.control.law_params.row(), (n, 1))
+    law, lp = sc.control.law, np.tile(sc.control.law_params.row()[:, None], (1, n))
     poses = lattice_poses(n)[:, 0, :]
     st = np.zeros((tk.S_COUNT, n))
     st[tk.S_X], st[tk.S_Y], st[tk.S_PSI] = poses.T
@@ -130,7 +130,7 @@ def main():
         ns[name] = 1e9 * best / (a.reps * n)
     step = 4 * ns["stage"] + ns["record"] + ns["metrics"] + ns["rk4_and_guard"]
     _laws(*parts["laws"][1], 1)         # the laws part's commands, against the law's own
-    expected = law.evaluate(lp[0], x_r=meas[0], y_r=meas[1], heading=st[tk.S_PSI],
+    expected = law.evaluate(lp[:, 0], x_r=meas[0], y_r=meas[1], heading=st[tk.S_PSI],
                             cos_heading=cs[0], sin_heading=cs[1], airspeed=p[tk.P_AIRSPEED],
                             velocity_x=p[tk.P_TX_ASSUMED], velocity_y=p[tk.P_TY_ASSUMED],
                             time=0.0, standoff_radius=p[tk.P_STANDOFF_RADIUS],

@@ -26,12 +26,10 @@ Singular points: r = 0 (n = 0, p_d' = 0: no direction): m_d = 0 and omega_d = 0 
 centre. v_r = 0 (|T| = v0, heading along T): the course is undefined, m = 0, a = omega |v_r| = 0.
 """
 
-import math
-
 import numba as nb
 
 from ..models.kinematics import relative_velocity
-from ..numerics import EPSILON, V_EPSILON
+from ..numerics import EPSILON, V_EPSILON, hypot
 from .law import COMMAND_SIGNATURE, HeadingLaw, LawParams, PositiveReal
 from .target_frame import heading_rate_of_lateral_acceleration
 
@@ -39,7 +37,7 @@ from .target_frame import heading_rate_of_lateral_acceleration
 COUNTER_CLOCKWISE = -1.0
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def circle_level_set(x, y, radius):
     """(e, n_x, n_y, h): the circle's level-set error e = (x^2 + y^2) / r^2 - 1 [-], its gradient
     n = 2 (x, y) / r^2 [1/m] and Hessian h I, h = 2 / r^2 [1/m^2] (Paparazzi gvf_ellipse_info
@@ -48,7 +46,7 @@ def circle_level_set(x, y, radius):
     return (x * x + y * y) / r2 - 1.0, 2.0 * x / r2, 2.0 * y / r2, 2.0 / r2
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def guiding_vector(e, nx, ny, error_gain, direction):
     """p_d' = s E n - k_e e n [1/m] (Paparazzi gvf_control_2D; E n = (n_y, -n_x)).
 
@@ -58,7 +56,7 @@ def guiding_vector(e, nx, ny, error_gain, direction):
     return direction * ny - error_gain * e * nx, -direction * nx - error_gain * e * ny
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def guiding_vector_rate(e, nx, ny, hessian, vx, vy, error_gain, direction):
     """d/dt p_d' along the ground velocity p' = (vx, vy) [1/(m s)] (Paparazzi gvf_control_2D):
     s E H p' - k_e (n . p') n - k_e e H p', with H = h I of the circle (``circle_level_set``)."""
@@ -68,22 +66,22 @@ def guiding_vector_rate(e, nx, ny, hessian, vx, vy, error_gain, direction):
             -direction * hx - error_gain * (e_rate * ny + e * hy))
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def guiding_guard(standoff_radius):
     """Guard [1/m] on |p_d'|: EPSILON relative to the scale 1/r of the gradient, so it acts only
     within ~EPSILON r of the centre, where p_d' vanishes."""
     return EPSILON / standoff_radius
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def unit_guiding_vector(pdx, pdy, guard):
     """m_d = p_d' / |p_d'| [-] (Paparazzi gvf_control_2D), |p_d'| guarded by ``guard`` [1/m]
     (m_d = 0 at the centre, where p_d' = 0)."""
-    norm = max(math.hypot(pdx, pdy), guard)
+    norm = max(hypot(pdx, pdy), guard)
     return pdx / norm, pdy / norm
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def guiding_turn_rate(pdx, pdy, pdx_rate, pdy_rate, guard):
     """omega_d = (p_d' x p_d'') / |p_d'|^2 [rad/s]: the turn rate of m_d (Paparazzi's omega_d
     of gvf_control_2D, written as the rate of the angle of p_d'); |p_d'| guarded by ``guard``."""
@@ -91,7 +89,7 @@ def guiding_turn_rate(pdx, pdy, pdx_rate, pdy_rate, guard):
     return (pdx * pdy_rate - pdy * pdx_rate) / norm2
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def gvf_course_rate(course_x, course_y, mdx, mdy, turn_rate, normal_gain):
     """omega = omega_d + k_n (m x m_d) [rad/s] (Paparazzi gvf_control_2D), m the unit course,
     m x m_d = sin of the angle from m to m_d; k_n [1/s]."""
@@ -113,7 +111,7 @@ def gvf_command(obs, prm):
     ke, kn = prm[0], prm[1]
     vx, vy = relative_velocity(obs.airspeed, obs.cos_heading, obs.sin_heading,
                                obs.velocity_x, obs.velocity_y)
-    ground_speed = math.hypot(vx, vy)
+    ground_speed = hypot(vx, vy)
     speed = max(ground_speed, V_EPSILON)
     e, nx, ny, h = circle_level_set(obs.x_r, obs.y_r, obs.standoff_radius)
     guard = guiding_guard(obs.standoff_radius)

@@ -23,6 +23,7 @@ import math
 
 import numba as nb
 
+from ..numerics import hypot, poly_atan2, poly_sin
 from .law import COMMAND_SIGNATURE, HeadingLaw, LawParams, PositiveReal
 from .target_frame import (MIN_RADIUS, cross2, heading_rate_of_lateral_acceleration,
                            target_frame_velocities)
@@ -44,19 +45,19 @@ class L1Params(LawParams):
     damping: PositiveReal = 0.75    # zeta, NAVL1_DAMPING [-]
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def l1_distance(period, damping, ground_speed):
     """L1 = zeta P V / pi [m] (AP_L1_Control::update_loiter, ``_L1_dist``)."""
     return damping * period * ground_speed / math.pi
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def l1_gain(damping):
     """K_L1 = 4 zeta^2 [-] (AP_L1_Control::update_loiter)."""
     return 4.0 * damping * damping
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def circle_gains(period, damping):
     """(K_x, K_v) = (omega^2, 2 zeta omega) with omega = 2 pi / P [1/s^2, 1/s] of the PD circle
     tracking (AP_L1_Control::update_loiter)."""
@@ -64,29 +65,29 @@ def circle_gains(period, damping):
     return omega * omega, 2.0 * damping * omega
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def radial_unit_vector(x_r, y_r, ground_x, ground_y, cos_heading, sin_heading):
     """u = p / |p| [-]; within CENTRE_DISTANCE of the centre the direction of the ground velocity,
     or of the heading if that is below CENTRE_GROUND_SPEED (AP_L1_Control::update_loiter)."""
-    r = math.hypot(x_r, y_r)
+    r = hypot(x_r, y_r)
     if r > CENTRE_DISTANCE:
         return x_r / r, y_r / r
-    speed = math.hypot(ground_x, ground_y)
+    speed = hypot(ground_x, ground_y)
     if speed < CENTRE_GROUND_SPEED:
         return cos_heading, sin_heading
     return ground_x / speed, ground_y / speed
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def capture_acceleration(cross_velocity, inbound_velocity, ground_speed, period, damping):
     """a_cap = K_L1 V^2 / L1 sin(Nu) [m/s^2], Nu = atan2(u x g, -g . u) clamped to +-pi/2: the L1
     law flying to the centre (AP_L1_Control::update_loiter, ``latAccDemCap``)."""
-    nu = min(max(math.atan2(cross_velocity, inbound_velocity), -0.5 * math.pi), 0.5 * math.pi)
+    nu = min(max(poly_atan2(cross_velocity, inbound_velocity), -0.5 * math.pi), 0.5 * math.pi)
     return (l1_gain(damping) * ground_speed * ground_speed
-            / l1_distance(period, damping, ground_speed) * math.sin(nu))
+            / l1_distance(period, damping, ground_speed) * poly_sin(nu))
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def circle_acceleration(radial_error, outbound_velocity, tangential_velocity, radius, period,
                         damping):
     """a_circ = K_x (r - R) + K_v (g . u) + v_t^2 / max(R/2, r) [m/s^2], the PD demand floored at
@@ -99,7 +100,7 @@ def circle_acceleration(radial_error, outbound_velocity, tangential_velocity, ra
     return pd + tangential_velocity * tangential_velocity / max(0.5 * radius, radius + radial_error)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def l1_loiter_lateral_acceleration(x_r, y_r, ground_x, ground_y, cos_heading, sin_heading,
                                    standoff_radius, period, damping):
     """L1 loiter lateral acceleration for the counter-clockwise circle of radius r_d about the
@@ -112,10 +113,10 @@ def l1_loiter_lateral_acceleration(x_r, y_r, ground_x, ground_y, cos_heading, si
     """
     radius = max(standoff_radius, MIN_RADIUS)
     ux, uy = radial_unit_vector(x_r, y_r, ground_x, ground_y, cos_heading, sin_heading)
-    ground_speed = max(math.hypot(ground_x, ground_y), MIN_GROUND_SPEED)
+    ground_speed = max(hypot(ground_x, ground_y), MIN_GROUND_SPEED)
     cross_velocity = cross2(ux, uy, ground_x, ground_y)         # tangential (ccw) velocity
     outbound_velocity = ground_x * ux + ground_y * uy
-    radial_error = math.hypot(x_r, y_r) - radius
+    radial_error = hypot(x_r, y_r) - radius
     capture = capture_acceleration(cross_velocity, -outbound_velocity, ground_speed, period,
                                    damping)
     circle = circle_acceleration(radial_error, outbound_velocity, cross_velocity, radius, period,

@@ -33,23 +33,23 @@ import math
 import numba as nb
 
 from ..models.kinematics import relative_velocity
-from ..numerics import R_EPSILON, V_EPSILON, wrap_to_pi
+from ..numerics import R_EPSILON, V_EPSILON, hypot, poly_atan2, wrap_near
 from .law import COMMAND_SIGNATURE, HeadingLaw, LawParams, PositiveReal
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def guarded_position(x, y, cos_heading, sin_heading):
     """(x, y) unchanged if r >= R_EPSILON, else moved to R_EPSILON along the heading [m].
 
     The field is undefined at r = 0 (Frew, Lawrence & Morris 2008: f has a 1/r factor); this is
     the one place where the LVF law chooses a direction there: straight ahead, outward.
     """
-    if math.hypot(x, y) >= R_EPSILON:
+    if hypot(x, y) >= R_EPSILON:
         return x, y
     return R_EPSILON * cos_heading, R_EPSILON * sin_heading
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def lyapunov_field_velocity(x, y, standoff_radius, field_speed):
     """The Lyapunov guidance vector field f(p) of Frew, Lawrence & Morris 2008 [m/s].
 
@@ -57,7 +57,7 @@ def lyapunov_field_velocity(x, y, standoff_radius, field_speed):
     counter-clockwise, |f| = v0 for every r > 0 (module docstring). x, y [m] relative to the
     target, r > 0 (``guarded_position``); r_d [m]; v0 [m/s].
     """
-    r = math.hypot(x, y)
+    r = hypot(x, y)
     rd = standoff_radius
     c = -field_speed / (r * (r * r + rd * rd))
     radial = r * r - rd * rd
@@ -65,7 +65,7 @@ def lyapunov_field_velocity(x, y, standoff_radius, field_speed):
     return c * (x * radial + y * circulation), c * (y * radial - x * circulation)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def field_direction_rate(x, y, vx, vy, standoff_radius):
     """Rate [rad/s] of the direction theta + beta(r) of f along the relative velocity (vx, vy).
 
@@ -81,15 +81,15 @@ def field_direction_rate(x, y, vx, vy, standoff_radius):
             + 2.0 * rd / (r2 + rd * rd) * (x * vx + y * vy) / math.sqrt(r2))
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def feedforward_heading(fx, fy, tx, ty):
     """Desired heading psi_d = atan2(f_y + T_y, f_x + T_x) [rad]: the field plus the
     target-velocity feed-forward of Frew, Lawrence & Morris 2008 (desired air velocity g = f + T).
     atan2(0, 0) = 0 where g = 0."""
-    return math.atan2(fy + ty, fx + tx)
+    return poly_atan2(fy + ty, fx + tx)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def desired_heading_rate(fx, fy, tx, ty, field_rate):
     """psi_d' [rad/s] of ``feedforward_heading`` for a constant T (Frew, Lawrence & Morris 2008).
 
@@ -101,12 +101,14 @@ def desired_heading_rate(fx, fy, tx, ty, field_rate):
     return field_rate * (gx * fx + gy * fy) / max(gx * gx + gy * gy, V_EPSILON * V_EPSILON)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def lvf_heading_rate(heading, desired_heading, desired_heading_rate_, gain):
     """u = -k <psi - psi_d> + psi_d' [rad/s]: the heading-rate law of Frew, Lawrence & Morris
     2008 (proportional on the wrapped heading error, with the field's turn rate fed forward);
-    k [1/s]."""
-    return -gain * wrap_to_pi(heading - desired_heading) + desired_heading_rate_
+    k [1/s]. The wrap is ``wrap_near``, which a lane loop vectorizes: ``wrap_to_pi``'s bits while
+    |psi - psi_d| < 5 pi, within a few ulp of them once the integrated heading has turned
+    further (``wrap_to_pi``'s float modulo would be one libm call a run)."""
+    return -gain * wrap_near(heading - desired_heading) + desired_heading_rate_
 
 
 class LyapunovFieldParams(LawParams):

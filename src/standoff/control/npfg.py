@@ -30,6 +30,7 @@ from typing import Annotated
 import numba as nb
 from pydantic import Field
 
+from ..numerics import hypot, poly_sin, poly_sincos
 from .law import COMMAND_SIGNATURE, HeadingLaw, LawParams, NonNegativeReal, PositiveReal
 from .target_frame import (MIN_RADIUS, cross2, heading_rate_of_lateral_acceleration,
                            target_frame_velocities)
@@ -69,25 +70,25 @@ class NpfgParams(LawParams):
 NpfgTuning = namedtuple("NpfgTuning", list(NpfgParams.model_fields))
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def npfg_tuning(prm):
     """The NpfgTuning of a parameter row ``prm`` (NpfgParams().row()); flags are 0.0 / 1.0."""
     return NpfgTuning(prm[0], prm[1], prm[2], prm[3], prm[4], prm[5])
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def proportional_gain(period, damping):
     """k_p = 4 pi zeta / P [rad/s] (PX4 NPFG::pGain)."""
     return 4.0 * math.pi * damping / period
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def time_constant(period, damping):
     """T_c = P zeta [s] (PX4 NPFG::timeConst)."""
     return period * damping
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def wind_factor(airspeed, wind_speed):
     """f_w = 2 (1 - sqrt(1 - min(|w| / v, 1))) [-], 2 when |w| > v (PX4 NPFG::windFactor)."""
     if wind_speed > airspeed or airspeed < NPFG_EPSILON:
@@ -95,7 +96,7 @@ def wind_factor(airspeed, wind_speed):
     return 2.0 * (1.0 - math.sqrt(1.0 - min(1.0, wind_speed / airspeed)))
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def period_lower_bound(air_turn_rate, wind_factor_, feasibility_on_track, damping,
                        roll_time_constant):
     """Marginally stable period with a first-order roll delay tau [s] (PX4
@@ -108,7 +109,7 @@ def period_lower_bound(air_turn_rate, wind_factor_, feasibility_on_track, dampin
     return curved * feasibility_on_track + (1.0 - feasibility_on_track) * straight
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def period_upper_bound(air_turn_rate, wind_factor_, feasibility_on_track, damping):
     """Track-keeping period bound 4 pi zeta / (omega_air f_w f_t) [s], omega_air = |kappa| v,
     inf where the product vanishes (PX4 NPFG::periodUpperBound)."""
@@ -118,7 +119,7 @@ def period_upper_bound(air_turn_rate, wind_factor_, feasibility_on_track, dampin
     return math.inf
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def adapted_period(ground_speed, airspeed, wind_speed, track_error, curvature,
                    feasibility_on_track, tuning):
     """The user's period P adapted to its stability bounds [s] (PX4 NPFG::adaptPeriod).
@@ -148,7 +149,7 @@ def adapted_period(ground_speed, airspeed, wind_speed, track_error, curvature,
     return period
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def track_error_bound(ground_speed, time_constant_):
     """e_b = |g| T_c [m], and 0.5 T_c (|g|^2 + 1) below |g| = 1 m/s, which keeps e_b >= T_c / 2
     (PX4 NPFG::trackErrorBound; Stastny & Siegwart 2019, §III: it grows with ground speed)."""
@@ -157,36 +158,36 @@ def track_error_bound(ground_speed, time_constant_):
     return 0.5 * time_constant_ * (ground_speed * ground_speed + 1.0)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def normalized_track_error(track_error, track_error_bound_):
     """|e| / e_b clamped to [0, 1] [-] (PX4 NPFG::normalizedTrackError)."""
     return min(max(track_error / track_error_bound_, 0.0), 1.0)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def look_ahead_angle(normalized_track_error_):
     """eta_l = pi/2 (e_n - 1)^2 [rad]: pi/2 (along the track) on it, 0 (straight at it) at and
     beyond the boundary (PX4 NPFG::lookAheadAngle)."""
     return 0.5 * math.pi * (normalized_track_error_ - 1.0) ** 2
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def track_proximity(look_ahead_angle_):
     """sin^2(eta_l) [-]: 1 on the track, 0 beyond the boundary (PX4 NPFG::trackProximity)."""
-    return math.sin(look_ahead_angle_) ** 2
+    return poly_sin(look_ahead_angle_) ** 2
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def bearing_vector(tangent_x, tangent_y, look_ahead_angle_, signed_track_error):
     """b = cos(eta_l) e_e + sin(eta_l) t [-]: e_e the unit normal pointing back to the track,
     -sgn(e) n with n = t rotated +pi/2 and sgn(0) = +1 (PX4 NPFG::bearingVec)."""
     towards = -1.0 if signed_track_error >= 0.0 else 1.0
     ex, ey = -towards * tangent_y, towards * tangent_x
-    c, s = math.cos(look_ahead_angle_), math.sin(look_ahead_angle_)
+    s, c = poly_sincos(look_ahead_angle_)
     return c * ex + s * tangent_x, c * ey + s * tangent_y
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def bearing_feasibility(wind_cross_bearing, wind_dot_bearing, airspeed, wind_speed):
     """Continuous bearing feasibility f in [0, 1] [-] (PX4 NPFG::bearingFeasibility).
 
@@ -196,24 +197,24 @@ def bearing_feasibility(wind_cross_bearing, wind_dot_bearing, airspeed, wind_spe
     """
     w_perp = wind_speed if wind_dot_bearing < 0.0 else abs(wind_cross_bearing)
     x = min(max((airspeed - w_perp) / AIRSPEED_BUFFER, 0.0), 1.0)
-    return math.sin(0.5 * math.pi * x) ** 2
+    return poly_sin(0.5 * math.pi * x) ** 2
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def bearing_is_feasible(wind_cross_bearing, wind_dot_bearing, airspeed, wind_speed):
     """True when some air velocity of length v gives a ground velocity along +b: |w x b| < v and
     (w . b > 0 or |w| < v) (PX4 NPFG::bearingIsFeasible)."""
     return abs(wind_cross_bearing) < airspeed and (wind_dot_bearing > 0.0 or wind_speed < airspeed)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def airspeed_along_bearing(airspeed, wind_cross_bearing):
     """sqrt(v^2 - (w x b)^2) [m/s], the air velocity's component along b in the wind triangle
     (0 where the cross-wind exceeds v) (PX4 NPFG::projectAirspOnBearing)."""
     return math.sqrt(max(airspeed * airspeed - wind_cross_bearing * wind_cross_bearing, 0.0))
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def wind_triangle(wind_cross_bearing, airspeed_dot_bearing, bearing_x, bearing_y):
     """Air velocity a = (a . b) b + (w x b) n with n = b rotated +pi/2 [m/s]: b x a = w x b
     cancels b x w, so a + w lies along b (PX4 NPFG::solveWindTriangle)."""
@@ -221,7 +222,7 @@ def wind_triangle(wind_cross_bearing, airspeed_dot_bearing, bearing_x, bearing_y
             wind_cross_bearing * bearing_x + airspeed_dot_bearing * bearing_y)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def infeasible_air_velocity_reference(wind_x, wind_y, bearing_x, bearing_y, wind_speed, airspeed):
     """Excess-wind mitigation a = v (sqrt(|w|^2 - v^2) b - w) / |.| [m/s] (PX4
     NPFG::infeasibleAirVelRef; Stastny & Siegwart 2019, §III-C), used where the bearing is
@@ -230,13 +231,13 @@ def infeasible_air_velocity_reference(wind_x, wind_y, bearing_x, bearing_y, wind
     The zero vector only at v = 0 (then a = 0)."""
     along = math.sqrt(max(wind_speed * wind_speed - airspeed * airspeed, 0.0))
     ax, ay = along * bearing_x - wind_x, along * bearing_y - wind_y
-    norm = math.hypot(ax, ay)
+    norm = hypot(ax, ay)
     if norm < NPFG_EPSILON:
         return 0.0, 0.0
     return airspeed * ax / norm, airspeed * ay / norm
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def air_velocity_reference(wind_x, wind_y, bearing_x, bearing_y, airspeed, wind_speed):
     """Air-velocity reference of length v [m/s] (PX4 NPFG::refAirVelocity with nominal =
     maximum airspeed = v): the wind triangle where the bearing is feasible, the excess-wind
@@ -250,17 +251,17 @@ def air_velocity_reference(wind_x, wind_y, bearing_x, bearing_y, airspeed, wind_
                                              airspeed)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def lateral_acceleration_feedback(air_x, air_y, ref_x, ref_y, airspeed, proportional_gain_):
     """k_p (a x a_ref) / |a_ref| = k_p v sin(heading error) [m/s^2], held at +-k_p v beyond a
     heading error of pi/2, sign of the cross product (PX4 NPFG::lateralAccel)."""
     cross = cross2(air_x, air_y, ref_x, ref_y)
     if air_x * ref_x + air_y * ref_y < 0.0:
         return proportional_gain_ * (-airspeed if cross < 0.0 else airspeed)
-    return proportional_gain_ * cross / max(math.hypot(ref_x, ref_y), NPFG_EPSILON)
+    return proportional_gain_ * cross / max(hypot(ref_x, ref_y), NPFG_EPSILON)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def lateral_acceleration_feedforward(tangent_x, tangent_y, ground_x, ground_y, wind_dot_tangent,
                                      wind_cross_tangent, airspeed, signed_track_error, curvature):
     """Curvature feed-forward a_ff = v (1 + (w . t) / (a . t)) kappa_p max(g . t, 0) [m/s^2]
@@ -279,17 +280,17 @@ def lateral_acceleration_feedforward(tangent_x, tangent_y, ground_x, ground_y, w
     return airspeed * speed_ratio * path_curvature * along
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def loiter_track(x_r, y_r, ground_x, ground_y, radius):
     """(t_x, t_y, e): unit tangent of the counter-clockwise circle at the closest point and the
     signed track error e = R - r [-, -, m] (PX4 NPFG::navigateLoiter, loiter direction +1: in
     this x-y frame, counter-clockwise). Within CENTRE_DISTANCE of the centre the radial direction
     is that of the ground velocity, or +x if the UAV is nearly still there."""
-    r = math.hypot(x_r, y_r)
+    r = hypot(x_r, y_r)
     if r >= CENTRE_DISTANCE:
         cx, cy = x_r / r, y_r / r
     else:
-        speed = math.hypot(ground_x, ground_y)
+        speed = hypot(ground_x, ground_y)
         if speed >= CENTRE_GROUND_SPEED:
             cx, cy = ground_x / speed, ground_y / speed
         else:
@@ -297,7 +298,7 @@ def loiter_track(x_r, y_r, ground_x, ground_y, radius):
     return -cy, cx, radius - r
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def npfg_lateral_acceleration(x_r, y_r, ground_x, ground_y, wind_x, wind_y, standoff_radius,
                               tuning):
     """NPFG lateral acceleration for the counter-clockwise loiter of radius r_d about the origin
@@ -310,9 +311,9 @@ def npfg_lateral_acceleration(x_r, y_r, ground_x, ground_y, wind_x, wind_y, stan
     radius = max(standoff_radius, MIN_RADIUS)
     tx, ty, e = loiter_track(x_r, y_r, ground_x, ground_y, radius)
     air_x, air_y = ground_x - wind_x, ground_y - wind_y
-    airspeed = math.hypot(air_x, air_y)
-    wind_speed = math.hypot(wind_x, wind_y)
-    ground_speed = math.hypot(ground_x, ground_y)
+    airspeed = hypot(air_x, air_y)
+    wind_speed = hypot(wind_x, wind_y)
+    ground_speed = hypot(ground_x, ground_y)
 
     w_cross_t = cross2(wind_x, wind_y, tx, ty)
     w_dot_t = wind_x * tx + wind_y * ty

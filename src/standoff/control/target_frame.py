@@ -23,13 +23,13 @@ from ..numerics import V_EPSILON
 MIN_RADIUS = 0.5
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def cross2(ax, ay, bx, by):
     """z-component of a x b [product of the units]: > 0 when b is counter-clockwise of a."""
     return ax * by - ay * bx
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def target_frame_velocities(airspeed, cos_heading, sin_heading, tx, ty):
     """(g_x, g_y, w_x, w_y): ground velocity v_r = v e_psi - T_hat (2.5) and wind -T_hat of a
     baseline flying in the target's frame [m/s]."""
@@ -37,7 +37,7 @@ def target_frame_velocities(airspeed, cos_heading, sin_heading, tx, ty):
     return gx, gy, -tx, -ty
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", forceinline=True)
 def heading_rate_of_lateral_acceleration(lateral_acceleration, airspeed):
     """psi' = a / v [rad/s] of a coordinated turn at airspeed v [m/s] (v guarded by V_EPSILON)."""
     return lateral_acceleration / max(airspeed, V_EPSILON)

@@ -257,8 +257,10 @@ def _commands(F, state, meas, cs, that, phase, p, runs, t, law, lp, cmd, i):
     cos psi, sin psi of the state, ``that`` (2, rows) the T the laws use (``_assumed_velocity``;
     filled, and read, only with the observer compiled in), ``phase`` (2, rows) each
     temporal-separation row's measured temporal phase and distance (``_measured_phase``: the
-    row ahead of i's included), ``law`` the heading law's command and ``lp`` (rows, K) its
-    parameter rows.
+    row ahead of i's included), ``law`` the heading law's command and ``lp`` (K, rows) its
+    parameters, a row's in its column: in a lane loop ``lp[k, i]`` is then contiguous in i for
+    any K (a (rows, K) table's row ``lp[i]`` has the run-time stride K, for which LLVM versions
+    the loop on K = 1: a law with two parameters or more ran its scalar copy).
     Writes the commanded airspeed and heading rate ``cmd[:, i]`` (before (2.2)).
     With ``P_DIRECTION`` = -1 the law sees the mirror image (y, psi, T_y negated) and its command
     is negated; with +1 the products are exact, so the counter-clockwise case is unchanged.
@@ -279,7 +281,7 @@ def _commands(F, state, meas, cs, that, phase, p, runs, t, law, lp, cmd, i):
                       v, tx, d * ty, t, p[P_STANDOFF_RADIUS, i],
                       p[P_MAX_HEADING_RATE, i], p[P_THREAT_RADIUS, i])
     cmd[C_AIRSPEED, i] = v
-    cmd[C_HEADING_RATE, i] = d * call_command(law, obs, lp[i])
+    cmd[C_HEADING_RATE, i] = d * call_command(law, obs, lp[:, i])
 
 
 @nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
@@ -742,7 +744,7 @@ def _block_start(F, state, params, law_params, seeds, metrics, b0, b1):
     uavs = np.empty(n, dtype=np.int64)
     st = np.empty((S_COUNT, n))
     p = np.empty((P_COUNT, n))
-    lp = np.empty((n, law_params.shape[1]))      # (row, K): a law reads its row lp[i]
+    lp = np.empty((law_params.shape[1], n))      # (K, row): a law reads its column lp[:, i]
     m = np.empty((M_COUNT, n))
     for i in range(n):          # element loops, not slice copies: less to compile per law
         r = min(i, kept - 1)                    # a padded row copies the last run
@@ -755,7 +757,7 @@ def _block_start(F, state, params, law_params, seeds, metrics, b0, b1):
         if params[b, P_LOSS_UAV] >= 0.0:        # the run's lost UAV as a row of the block
             p[P_LOSS_UAV, i] = i - u + params[b, P_LOSS_UAV]
         for c in range(law_params.shape[1]):
-            lp[i, c] = law_params[b, c]
+            lp[c, i] = law_params[b, c]
         for c in range(M_COUNT):
             m[c, i] = metrics[b, u, c]
     draws = on(F, "noise") or on(F, "uncertainty") or on(F, "sensors")
