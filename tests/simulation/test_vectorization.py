@@ -2,10 +2,7 @@
 commands of the built-in laws and the rates of a row, looped over the rows of a (component, row)
 block, compile to packed double arithmetic. Compiled here without the cache (inspection needs it)."""
 
-import json
 import re
-import subprocess
-import sys
 
 import llvmlite.binding as llb
 import numba as nb
@@ -14,6 +11,7 @@ import pytest
 
 from standoff.control.registry import heading_law
 from standoff.simulation import tracking as tk
+from standoff.simulation.conformance import packed_instructions
 from standoff.simulation.features import Features
 
 AVX2 = "+avx2" in llb.get_host_cpu_features().flatten()
@@ -37,58 +35,24 @@ def _lane_loop(row_function):
 #: atan2 and acos (guidance.adversarial), whose results are chapter 4's shipped metrics: scalar.
 VECTOR_LAWS = ["saturated", "npfg", "l1", "lvf", "gvf"]
 
-#: Packed instructions of each built-in law's commands loop, compiled with LLVM's versioning on
-#: a run-time stride switched off: with it on, a loop whose loads have a stride known only at run
-#: time (a (rows, K) table's row lp[i], stride K) is vectorized for stride 1 only, so its packed
-#: copy is in the assembly but a law with K >= 2 runs the scalar one. "rows" flies gvf (K = 2)
-#: from such a table (its transpose), the case this must catch.
-_PACKED_COUNTS = r"""
-import json, re, sys
-import llvmlite.binding as llb
-llb.set_option("", "-enable-mem-access-versioning=0")
-import numba as nb
-import numpy as np
-from standoff.control.registry import heading_law
-from standoff.simulation import tracking as tk
-from standoff.simulation.features import Features
-
-def loop(F, st, meas, cs, p, phase, runs, law, lp, cmd):
-    for i in range(st.shape[1]):
-        tk._commands(F, st, meas, cs, cs, phase, p, runs, 0.0, law, lp, cmd, i)
-
-n, counts = 16, {}
-for case in sys.argv[1:]:
-    name, layout = case.split(":")
-    law = heading_law(name)
-    row = law.params().row()
-    lp = np.tile(row[:, None], (1, n)) if layout == "block" else np.tile(row, (n, 1)).T
-    f = nb.njit(error_model="numpy", _nrt=False)(loop)
-    f(Features(["decay"]), np.zeros((tk.S_COUNT, n)), np.ones((2, n)), np.ones((2, n)),
-      np.ones((tk.P_COUNT, n)), np.zeros((2, n)), np.zeros(n, dtype=np.int64), law, lp,
-      np.ones((tk.C_COUNT, n)))
-    asm = f.inspect_asm(f.signatures[0])
-    counts[case] = len(re.findall(r"\bv(?:mul|add|sub|div)pd\s[^\n]*%[yz]mm", asm))
-print(json.dumps(counts))
-"""
-
-
-@pytest.fixture(scope="module")
-def packed_counts():
-    cases = [f"{law}:block" for law in VECTOR_LAWS] + ["gvf:rows"]
-    out = subprocess.run([sys.executable, "-c", _PACKED_COUNTS, *cases], capture_output=True,
-                         text=True, check=True, timeout=600)
-    return json.loads(out.stdout.strip().splitlines()[-1])
-
 
 @pytest.mark.skipif(not AVX2, reason="the host CPU has no AVX2 (no 4- or 8-double vectors to find)")
 @pytest.mark.parametrize("law", VECTOR_LAWS)
-def test_every_vectorizable_law_runs_packed_for_any_parameter_count(packed_counts, law):
-    assert packed_counts[f"{law}:block"] >= 4, f"the commands loop of {law} is not vectorized"
+def test_every_vectorizable_law_runs_packed_for_any_parameter_count(law):
+    # with LLVM's run-time stride versioning off (conformance.packed_instructions): a loop
+    # vectorized only for stride 1 (a (rows, K) table's row, K >= 2) would count 0
+    assert packed_instructions(law) >= 4, f"the commands loop of {law} is not vectorized"
 
 
 @pytest.mark.skipif(not AVX2, reason="the host CPU has no AVX2 (no 4- or 8-double vectors to find)")
-def test_the_check_finds_a_loop_vectorized_only_for_stride_one(packed_counts):
-    assert packed_counts["gvf:rows"] == 0
+def test_the_count_is_zero_for_parameters_read_with_a_run_time_stride():
+    assert packed_instructions("gvf", table="rows") == 0
+
+
+@pytest.mark.skipif(not AVX2, reason="the host CPU has no AVX2 (no 4- or 8-double vectors to find)")
+def test_the_count_is_zero_for_the_example_law_of_libm_calls():
+    # examples/custom_law.py calls libm's asin, atan2 and hypot (docs/laws.md's first law)
+    assert packed_instructions("examples/custom_law.py:LAW") == 0
 
 
 @pytest.mark.skipif(not AVX2, reason="the host CPU has no AVX2 (no 4- or 8-double vectors to find)")
