@@ -36,23 +36,31 @@ def _lane_loop(row_function):
 VECTOR_LAWS = ["saturated", "npfg", "l1", "lvf", "gvf"]
 
 
+EXAMPLE_LAW = "examples/custom_law.py:LAW"   # libm's asin, atan2 and hypot: docs/laws.md's first law
+
+
+@pytest.fixture(scope="module")
+def packed():
+    """conformance.packed_instructions of the built-in laws and the example, in one process."""
+    return packed_instructions(*VECTOR_LAWS, EXAMPLE_LAW)
+
+
 @pytest.mark.skipif(not AVX2, reason="the host CPU has no AVX2 (no 4- or 8-double vectors to find)")
 @pytest.mark.parametrize("law", VECTOR_LAWS)
-def test_every_vectorizable_law_runs_packed_for_any_parameter_count(law):
-    # with LLVM's run-time stride versioning off (conformance.packed_instructions): a loop
-    # vectorized only for stride 1 (a (rows, K) table's row, K >= 2) would count 0
-    assert packed_instructions(law) >= 4, f"the commands loop of {law} is not vectorized"
+def test_every_vectorizable_law_runs_packed_for_any_parameter_count(packed, law):
+    # with LLVM's run-time stride versioning off: a loop vectorized only for stride 1 (a
+    # (rows, K) table's row, K >= 2) would count 0
+    assert packed[law] >= 4, f"the commands loop of {law} is not vectorized"
+
+
+@pytest.mark.skipif(not AVX2, reason="the host CPU has no AVX2 (no 4- or 8-double vectors to find)")
+def test_the_count_is_zero_for_the_example_law_of_libm_calls(packed):
+    assert packed[EXAMPLE_LAW] == 0
 
 
 @pytest.mark.skipif(not AVX2, reason="the host CPU has no AVX2 (no 4- or 8-double vectors to find)")
 def test_the_count_is_zero_for_parameters_read_with_a_run_time_stride():
-    assert packed_instructions("gvf", table="rows") == 0
-
-
-@pytest.mark.skipif(not AVX2, reason="the host CPU has no AVX2 (no 4- or 8-double vectors to find)")
-def test_the_count_is_zero_for_the_example_law_of_libm_calls():
-    # examples/custom_law.py calls libm's asin, atan2 and hypot (docs/laws.md's first law)
-    assert packed_instructions("examples/custom_law.py:LAW") == 0
+    assert packed_instructions("gvf", table="rows") == {"gvf": 0}
 
 
 @pytest.mark.skipif(not AVX2, reason="the host CPU has no AVX2 (no 4- or 8-double vectors to find)")

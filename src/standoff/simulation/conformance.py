@@ -16,7 +16,7 @@ theirs: ``check_law("file.py:LAW", standoff.load_scenario("ch3.s1"))``.
 
 Not a conformance check, since a law that does not vectorize flies with the same results:
 ``packed_instructions("file.py:LAW")``, the SIMD arithmetic of the engine's loop over the law's
-commands (0: one row at a time).
+commands by law (0: one row at a time).
 """
 
 import math
@@ -125,11 +125,12 @@ def check_law(law_spec, scenario):
 
 
 #: Compiles one law's commands loop over a lane block with LLVM's versioning on run-time strides
-#: switched off, and prints its packed arithmetic instructions (a fresh process: the switch is
-#: global to LLVM). argv: the law, then "block" (the engine's (K, rows) parameter table) or
-#: "rows" (a transposed (rows, K) table, whose column has the stride K: the control).
+#: switched off, and prints its packed arithmetic instructions by law as JSON (a fresh process:
+#: the switch is global to LLVM). argv: "block" (the engine's (K, rows) parameter table) or
+#: "rows" (a transposed (rows, K) table, whose column has the stride K: the control), then the
+#: laws.
 _PACKED_COUNT = r"""
-import re, sys
+import json, re, sys
 import llvmlite.binding as llb
 llb.set_option("", "-enable-mem-access-versioning=0")
 import numba as nb
@@ -142,31 +143,37 @@ def loop(F, st, meas, cs, p, phase, runs, law, lp, cmd):
     for i in range(st.shape[1]):
         tk._commands(F, st, meas, cs, cs, phase, p, runs, 0.0, law, lp, cmd, i)
 
-n, law = 16, heading_law(sys.argv[1])
-row = law.params().row()
-lp = np.tile(row[:, None], (1, n)) if sys.argv[2] == "block" else np.tile(row, (n, 1)).T
-f = nb.njit(error_model="numpy", _nrt=False)(loop)
-f(Features(["decay"]), np.zeros((tk.S_COUNT, n)), np.ones((2, n)), np.ones((2, n)),
-  np.ones((tk.P_COUNT, n)), np.zeros((2, n)), np.zeros(n, dtype=np.int64), law, lp,
-  np.ones((tk.C_COUNT, n)))
-print(len(re.findall(r"\bv(?:mul|add|sub|div)pd\s[^\n]*%[yz]mm", f.inspect_asm(f.signatures[0]))))
+n, counts = 16, {}
+for spec in sys.argv[2:]:
+    law = heading_law(spec)
+    row = law.params().row()
+    lp = np.tile(row[:, None], (1, n)) if sys.argv[1] == "block" else np.tile(row, (n, 1)).T
+    f = nb.njit(error_model="numpy", _nrt=False)(loop)
+    f(Features(["decay"]), np.zeros((tk.S_COUNT, n)), np.ones((2, n)), np.ones((2, n)),
+      np.ones((tk.P_COUNT, n)), np.zeros((2, n)), np.zeros(n, dtype=np.int64), law, lp,
+      np.ones((tk.C_COUNT, n)))
+    asm = f.inspect_asm(f.signatures[0])
+    counts[spec] = len(re.findall(r"\bv(?:mul|add|sub|div)pd\s[^\n]*%[yz]mm", asm))
+print(json.dumps(counts))
 """
 
 
-def packed_instructions(law_spec, table="block"):
-    """Packed double arithmetic instructions (``v{mul,add,sub,div}pd`` on ymm/zmm registers) in
-    the engine's loop of ``law_spec``'s commands over a lane block, compiled in a fresh process
-    with LLVM's run-time stride versioning off, so that a loop vectorized only under a run-time
-    test (which a law's loads may fail) counts 0. A law that vectorizes (docs/laws.md, "Keep it
-    vectorizable") has dozens; 0 means that it flies one row at a time: the same results, a
-    few times slower in a batch. Needs a CPU with AVX2. ``table="rows"`` reads the parameters
-    from a (rows, K) table instead (a stride of K: the check's own control)."""
+def packed_instructions(*law_specs, table="block"):
+    """{law: packed double arithmetic instructions (``v{mul,add,sub,div}pd`` on ymm/zmm
+    registers)} in the engine's loop over each law's commands on a lane block, compiled in one
+    fresh process with LLVM's run-time stride versioning off, so that a loop vectorized only
+    under a run-time test (which a law's loads may fail) counts 0. A law that vectorizes
+    (docs/laws.md, "Keep it vectorizable") has dozens; 0 means that it flies one row at a time:
+    the same results, a few times slower in a batch. Needs a CPU with AVX2. ``table="rows"``
+    reads the parameters from a (rows, K) table instead (a stride of K: the check's own
+    control)."""
+    import json
     import subprocess
     import sys
 
-    out = subprocess.run([sys.executable, "-c", _PACKED_COUNT, law_spec, table],
+    out = subprocess.run([sys.executable, "-c", _PACKED_COUNT, table, *law_specs],
                          capture_output=True, text=True)
     if out.returncode != 0:
         lines = out.stderr.strip().splitlines() or [f"exit code {out.returncode}"]
-        raise RuntimeError(f"packed_instructions({law_spec!r}): {lines[-1]}")
-    return int(out.stdout.strip().splitlines()[-1])
+        raise RuntimeError(f"packed_instructions{law_specs!r}: {lines[-1]}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
