@@ -9,7 +9,6 @@ import numba as nb
 import numpy as np
 import pytest
 
-from standoff.control.registry import heading_law
 from standoff.simulation import tracking as tk
 from standoff.simulation.conformance import packed_instructions
 from standoff.simulation.features import Features
@@ -18,17 +17,10 @@ AVX2 = "+avx2" in llb.get_host_cpu_features().flatten()
 PACKED = re.compile(r"\bv(?:mul|add|sub|div)pd\s[^\n]*%[yz]mm")
 
 
-def _lane_loop(row_function):
-    """A loop over the rows of a lane block calling ``row_function``, compiled afresh."""
-    if row_function == "commands":
-        def loop(F, st, meas, cs, p, phase, runs, law, lp, cmd, env, out):
-            for i in range(st.shape[1]):   # no observer: ``that`` (cs here) is not read
-                tk._commands(F, st, meas, cs, cs, phase, p, runs, 0.0, law, lp, cmd, i)
-    else:
-        def loop(F, st, meas, cs, p, phase, runs, law, lp, cmd, env, out):
-            for i in range(st.shape[1]):
-                tk._rates(F, st, meas, cs, cmd, p, 0.0, env, out, i)
-    return nb.njit(error_model="numpy", _nrt=False)(loop)
+def _rates_loop(st, meas, cs, p, cmd, env, out, F):
+    """The rates of every row of a lane block (compiled afresh below)."""
+    for i in range(st.shape[1]):
+        tk._rates(F, st, meas, cs, cmd, p, 0.0, env, out, i)
 
 
 #: The built-in laws whose commands vectorize. bang_bang (4.4) and smoothed (4.14) call libm's
@@ -64,18 +56,14 @@ def test_the_count_is_zero_for_parameters_read_with_a_run_time_stride():
 
 
 @pytest.mark.skipif(not AVX2, reason="the host CPU has no AVX2 (no 4- or 8-double vectors to find)")
-@pytest.mark.parametrize("row_function", ["commands", "rates"])
-def test_the_lane_loops_of_the_saturated_law_compile_to_packed_arithmetic(row_function):
+def test_the_rates_loop_compiles_to_packed_arithmetic():
     n = 16
-    law = heading_law("saturated")
-    args = (Features(["decay"]), np.zeros((tk.S_COUNT, n)), np.ones((2, n)),
-            np.ones((2, n)), np.ones((tk.P_COUNT, n)), np.zeros((2, n)),
-            np.zeros(n, dtype=np.int64), law, np.full((1, n), 0.2), np.ones((tk.C_COUNT, n)),
-            np.zeros((tk.E_COUNT, n)), np.zeros((tk.S_COUNT, n)))
-    loop = _lane_loop(row_function)
-    loop(*args)
+    loop = nb.njit(error_model="numpy", _nrt=False)(_rates_loop)
+    loop(np.zeros((tk.S_COUNT, n)), np.ones((2, n)), np.ones((2, n)), np.ones((tk.P_COUNT, n)),
+         np.ones((tk.C_COUNT, n)), np.zeros((tk.E_COUNT, n)), np.zeros((tk.S_COUNT, n)),
+         Features(["decay"]))
     asm = loop.inspect_asm(loop.signatures[0])
-    assert len(PACKED.findall(asm)) >= 4, f"the {row_function} loop is not vectorized"
+    assert len(PACKED.findall(asm)) >= 4, "the rates loop is not vectorized"
 
 
 def _signals_loop(F, state, meas, cs, cmd, p, tables, runs, env, half, sig, tan_half0, growth,

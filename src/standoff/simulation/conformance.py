@@ -124,8 +124,8 @@ def check_law(law_spec, scenario):
     return pointwise_problems(law, observation_samples()) + closed_loop_problems(law_spec, scenario)
 
 
-#: Compiles one law's commands loop over a lane block with LLVM's versioning on run-time strides
-#: switched off, and prints its packed arithmetic instructions by law as JSON (a fresh process:
+#: Compiles each law's commands loop over a lane block with LLVM's versioning on run-time strides
+#: switched off, and prints the packed arithmetic instructions by law as JSON (a fresh process:
 #: the switch is global to LLVM). argv: "block" (the engine's (K, rows) parameter table) or
 #: "rows" (a transposed (rows, K) table, whose column has the stride K: the control), then the
 #: laws.
