@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from standoff.simulation import tracking as tk
-from standoff.simulation.conformance import packed_instructions
+from standoff.simulation.conformance import PACKED_ARITHMETIC, packed_instructions
 from standoff.simulation.features import Features
 
 AVX2 = "+avx2" in llb.get_host_cpu_features().flatten()
-PACKED = re.compile(r"\bv(?:mul|add|sub|div)pd\s[^\n]*%[yz]mm")
+PACKED = re.compile(PACKED_ARITHMETIC)
 
 
 def _rates_loop(st, meas, cs, p, cmd, env, out, F):

@@ -124,6 +124,9 @@ def check_law(law_spec, scenario):
     return pointwise_problems(law, observation_samples()) + closed_loop_problems(law_spec, scenario)
 
 
+#: Packed double arithmetic on ymm/zmm registers in x86 assembly: what a vectorized loop is made of.
+PACKED_ARITHMETIC = r"\bv(?:mul|add|sub|div)pd\s[^\n]*%[yz]mm"
+
 #: Compiles each law's commands loop over a lane block with LLVM's versioning on run-time strides
 #: switched off, and prints the packed arithmetic instructions by law as JSON (a fresh process:
 #: the switch is global to LLVM). argv: "block" (the engine's (K, rows) parameter table) or
@@ -137,6 +140,7 @@ import numba as nb
 import numpy as np
 from standoff.control.registry import heading_law
 from standoff.simulation import tracking as tk
+from standoff.simulation.conformance import PACKED_ARITHMETIC
 from standoff.simulation.features import Features
 
 def loop(F, st, meas, cs, p, phase, runs, law, lp, cmd):
@@ -152,8 +156,7 @@ for spec in sys.argv[2:]:
     f(Features(["decay"]), np.zeros((tk.S_COUNT, n)), np.ones((2, n)), np.ones((2, n)),
       np.ones((tk.P_COUNT, n)), np.zeros((2, n)), np.zeros(n, dtype=np.int64), law, lp,
       np.ones((tk.C_COUNT, n)))
-    asm = f.inspect_asm(f.signatures[0])
-    counts[spec] = len(re.findall(r"\bv(?:mul|add|sub|div)pd\s[^\n]*%[yz]mm", asm))
+    counts[spec] = len(re.findall(PACKED_ARITHMETIC, f.inspect_asm(f.signatures[0])))
 print(json.dumps(counts))
 """
 

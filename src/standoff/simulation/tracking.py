@@ -259,8 +259,8 @@ def _commands(F, state, meas, cs, that, phase, p, runs, t, law, lp, cmd, i):
     temporal-separation row's measured temporal phase and distance (``_measured_phase``: the
     row ahead of i's included), ``law`` the heading law's command and ``lp`` (K, rows) its
     parameters, a row's in its column: in a lane loop ``lp[k, i]`` is then contiguous in i for
-    any K (a (rows, K) table's row ``lp[i]`` has the run-time stride K, for which LLVM versions
-    the loop on K = 1: a law with two parameters or more ran its scalar copy).
+    any K (a (rows, K) table's row ``lp[i]`` would have the run-time stride K, and LLVM
+    vectorizes such a loop for K = 1 only).
     Writes the commanded airspeed and heading rate ``cmd[:, i]`` (before (2.2)).
     With ``P_DIRECTION`` = -1 the law sees the mirror image (y, psi, T_y negated) and its command
     is negated; with +1 the products are exact, so the counter-clockwise case is unchanged.
