@@ -27,7 +27,7 @@ import numba as nb
 from ..guidance.adversarial import threat_angle
 from ..guidance.standoff import desired_course
 from ..numerics import EPSILON, sat, sign, ufunc_twin, wrap_to_pi
-from .law import COMMAND_SIGNATURE, HeadingLaw, LawParams, NoParams, PositiveReal
+from .law import HeadingLaw, LawParams, NoParams, PositiveReal
 
 _F8_2 = "float64(float64,float64)"
 _F8_3 = "float64(float64,float64,float64)"
@@ -146,7 +146,7 @@ def _zone_geometry(obs):
             desired_course(obs.x_r, obs.y_r, psi, obs.standoff_radius))
 
 
-@nb.njit(COMMAND_SIGNATURE, cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy")
 def bang_bang_command(obs, prm):
     """(4.4) on an ``Observation`` [rad/s]; no parameters (r_t and w_max are the observation's)."""
     gamma, r, psi, psi_d = _zone_geometry(obs)
@@ -159,7 +159,7 @@ class SmoothedParams(LawParams):
     boundary_layer: PositiveReal = 0.1      # epsilon [rad]
 
 
-@nb.njit(COMMAND_SIGNATURE, cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy")
 def smoothed_command(obs, prm):
     """(4.14) on an ``Observation`` [rad/s]; ``prm`` = (epsilon,)."""
     gamma, r, psi, psi_d = _zone_geometry(obs)

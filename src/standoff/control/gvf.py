@@ -30,7 +30,7 @@ import numba as nb
 
 from ..models.kinematics import relative_velocity
 from ..numerics import EPSILON, V_EPSILON, hypot
-from .law import COMMAND_SIGNATURE, HeadingLaw, LawParams, PositiveReal
+from .law import HeadingLaw, LawParams, PositiveReal
 from .target_frame import heading_rate_of_lateral_acceleration
 
 #: Paparazzi's direction s of the tangent s E n: +1 clockwise, -1 counter-clockwise (ours).
@@ -103,7 +103,7 @@ class GuidingVectorFieldParams(LawParams):
     normal_gain: PositiveReal = 1.0    # k_n [1/s] on the course alignment
 
 
-@nb.njit(COMMAND_SIGNATURE, cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy")
 def gvf_command(obs, prm):
     """Paparazzi's GVF circle on an ``Observation``: the circle of radius r_d in the target's
     frame, counter-clockwise, course-rate law omega on the relative velocity, lateral acceleration

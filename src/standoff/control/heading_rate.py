@@ -7,7 +7,7 @@ import numba as nb
 from ..guidance.standoff import course_error_and_rate
 from ..models.kinematics import relative_velocity_and_gain
 from ..numerics import EPSILON, saturate, ufunc_twin
-from .law import COMMAND_SIGNATURE, HeadingLaw, LawParams, PositiveReal
+from .law import HeadingLaw, LawParams, PositiveReal
 
 _F8_5 = "float64(float64,float64,float64,float64,float64)"
 
@@ -55,7 +55,7 @@ class SaturatedParams(LawParams):
     gain: PositiveReal = 0.2                # k [1/s], Table 3.1
 
 
-@nb.njit(COMMAND_SIGNATURE, cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy")
 def saturated_command(obs, prm):
     """(3.8) on an ``Observation``: chi_e of (3.4) and chi_d' of (3.5) from the measured relative
     position and the relative velocity v e_psi - T_hat of (2.5), u = sat(-k chi_e + chi_d'/lambda_u)

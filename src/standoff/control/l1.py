@@ -24,7 +24,7 @@ import math
 import numba as nb
 
 from ..numerics import hypot, poly_atan2, poly_sin
-from .law import COMMAND_SIGNATURE, HeadingLaw, LawParams, PositiveReal
+from .law import HeadingLaw, LawParams, PositiveReal
 from .target_frame import (MIN_RADIUS, cross2, heading_rate_of_lateral_acceleration,
                            target_frame_velocities)
 
@@ -126,7 +126,7 @@ def l1_loiter_lateral_acceleration(x_r, y_r, ground_x, ground_y, cos_heading, si
     return circle
 
 
-@nb.njit(COMMAND_SIGNATURE, cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy")
 def l1_command(obs, prm):
     """L1 loiter on an ``Observation``: the circle of radius r_d in the target's frame
     (``target_frame``), u = a / v [rad/s]; ``prm`` = (P, zeta)."""

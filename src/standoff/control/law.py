@@ -23,7 +23,10 @@ type ``HeadingLawType(key)``, its key the law's name and a hash of its module's 
 ``call_command(law, obs, prm)`` resolves at compile time to a direct call of that law's
 ``command``, which the compiler inlines. The engine is therefore compiled once per law and cached
 on disk under that key (a changed law file is a new key): a user's law from outside the package
-runs at the cost of a built-in one, after one compilation on its first run.
+runs at the cost of a built-in one, after one compilation on its first run. The built-in laws'
+commands take no signature in their decorators, so that each compiles on its first call from
+Python (``evaluate``, ``standoff fly``, a JSBSim flight), not at import: with a cold cache, import
+compiled all seven, ~20 s of a first run.
 """
 
 import functools
@@ -88,7 +91,7 @@ class HeadingLaw:
     """A registered heading-rate law.
 
     name : registry key and TOML table name ``[control.laws.<name>]``.
-    command : ``@nb.njit(COMMAND_SIGNATURE)`` function ``(Observation, prm) -> u`` [rad/s].
+    command : ``@nb.njit`` function ``(Observation, prm) -> u`` [rad/s] (``COMMAND_SIGNATURE``).
     params : its ``LawParams`` model (defaults = the source's defaults).
     equation : where it comes from, e.g. "(3.8)" or "Stastny 2019, eq. 12".
     description : one line.
@@ -108,7 +111,7 @@ class HeadingLaw:
             raise TypeError(f"law {self.name!r}: params must be a LawParams subclass")
         if not isinstance(self.command, nb.core.registry.CPUDispatcher):
             raise TypeError(f"law {self.name!r}: command must be an @numba.njit function "
-                            "compiled with COMMAND_SIGNATURE")
+                            "of COMMAND_SIGNATURE")
         _LAWS_BY_KEY[self.key] = self
 
     @functools.cached_property

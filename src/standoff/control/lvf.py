@@ -34,7 +34,7 @@ import numba as nb
 
 from ..models.kinematics import relative_velocity
 from ..numerics import R_EPSILON, V_EPSILON, hypot, poly_atan2, wrap_near
-from .law import COMMAND_SIGNATURE, HeadingLaw, LawParams, PositiveReal
+from .law import HeadingLaw, LawParams, PositiveReal
 
 
 @nb.njit(cache=True, error_model="numpy", forceinline=True)
@@ -119,7 +119,7 @@ class LyapunovFieldParams(LawParams):
     heading_gain: PositiveReal = 1.0
 
 
-@nb.njit(COMMAND_SIGNATURE, cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy")
 def lvf_command(obs, prm):
     """The LVF law on an ``Observation`` (Frew, Lawrence & Morris 2008): field f at the measured
     relative position with v0 = the airspeed, psi_d of f + T_hat, u = -k <psi - psi_d> + psi_d'

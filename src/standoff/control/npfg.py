@@ -31,7 +31,7 @@ import numba as nb
 from pydantic import Field
 
 from ..numerics import hypot, poly_sin, poly_sincos
-from .law import COMMAND_SIGNATURE, HeadingLaw, LawParams, NonNegativeReal, PositiveReal
+from .law import HeadingLaw, LawParams, NonNegativeReal, PositiveReal
 from .target_frame import (MIN_RADIUS, cross2, heading_rate_of_lateral_acceleration,
                            target_frame_velocities)
 
@@ -335,7 +335,7 @@ def npfg_lateral_acceleration(x_r, y_r, ground_x, ground_y, wind_x, wind_y, stan
     return feedback + feasibility * feasibility_on_track * track_proximity(eta_l) * feedforward
 
 
-@nb.njit(COMMAND_SIGNATURE, cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy")
 def npfg_command(obs, prm):
     """NPFG on an ``Observation``: the loiter of radius r_d in the target's frame
     (``target_frame``), u = a / v [rad/s]; ``prm`` = NpfgParams().row()."""

@@ -792,8 +792,9 @@ def _block_start(F, state, params, law_params, seeds, metrics, b0, b1):
     if speed_lag:
         active[n_on] = S_AIRSPEED
         n_on += 1
-    if observer:
-        active[n_on:n_on + 4] = (S_XHAT, S_YHAT, S_PHIX, S_PHIY)
+    if observer:    # element stores: a slice store compiles Numba's shape-mismatch error, ~4 s cold
+        active[n_on], active[n_on + 1] = S_XHAT, S_YHAT
+        active[n_on + 2], active[n_on + 3] = S_PHIX, S_PHIY
     sensors = on(F, "sensors") and p[P_SENSORS, 0] > 0.0
     gnss = _sensor_buffers(p[P_GNSS_RATE], p[P_GNSS_LATENCY], sensors)
     track = _sensor_buffers(p[P_TRACK_RATE], p[P_TRACK_LATENCY], sensors)
