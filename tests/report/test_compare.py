@@ -9,7 +9,9 @@ from standoff.cli import main
 from standoff.report.compare import (COLUMNS, THREAT_COLUMNS, LawRuns, best_laws,
                                      distance_figure, draw_initial_poses, fly_law, law_scenario,
                                      quantile, summary_row)
+from standoff.scenarios.metrics import scenario_metrics
 from standoff.scenarios.registry import load_scenario
+from standoff.simulation.tracking import run_seeds, simulate_tracking
 
 SHORT = ["duration=20.0"]          # 2 000 RK4 steps: enough to exercise every column
 
@@ -31,6 +33,26 @@ def test_every_law_starts_from_the_same_poses():
         assert np.array_equal(r.x_r[0], poses[..., 0]) and np.array_equal(r.y_r[0], poses[..., 1])
     # and they are different laws: the gvf flies another path
     assert not np.allclose(runs[0].x_r[-1], runs[1].x_r[-1])
+
+
+def test_the_histories_and_table_metrics_are_those_of_a_run_recorded_at_every_step():
+    # GIVEN 3 starts flown by fly_law, which records every FIGURE_SAMPLE_S = 50 steps, in one
+    # batch, and the same starts recorded at every step, one run per call
+    poses = draw_initial_poses(3, 5, 400.0)
+    sc = law_scenario("ch3.s1", SHORT, "gvf")
+    runs = fly_law("gvf", sc, poses)
+    # THEN its histories are every 50th sample of the full recording, bit for bit
+    for b in range(3):
+        full = simulate_tracking(sc, poses=poses[b:b + 1], record=True,
+                                 seeds=run_seeds(sc.seed, 3)[b:b + 1])
+        assert np.array_equal(runs.t, full.t[::50]) and runs.t[-1] == 20.0
+        for name in ("distance", "x_r", "y_r"):
+            assert np.array_equal(getattr(runs, name)[:, b], full[name][::50, 0])
+        # AND the metrics the table reads are the same
+        whole = scenario_metrics(sc, full)["uavs"][0]
+        for key in ("settle_time_s", "final_distance_error_m", "min_distance_m",
+                    "saturated_fraction", "control_effort_rad2_s"):
+            assert runs.metrics[b]["uavs"][0][key] == whole[key]
 
 
 def _uav(settle, error, effort):

@@ -35,6 +35,7 @@ import numpy as np
 
 from ..control.registry import heading_law
 from ..fileio import atomic_write_bytes, atomic_write_text, inside, prepare_output_dir
+from ..scenarios.budget import recording_bytes
 from ..scenarios.metrics import scenario_metrics
 from ..scenarios.registry import load_scenario
 from ..scenarios.runner import AssumptionWarning, assumption_warnings
@@ -58,10 +59,11 @@ HIGHER_IS_BETTER = ["converged"]
 SETTLE_BAND = 0.05
 #: Initial distances are drawn from U[0, START_RADII * r_d] (issue 12).
 START_RADII = 5.0
-#: Runs simulated (and recorded at every step) at once: memory ~ BATCH * n_steps * 170 B.
-BATCH = 8
-#: Sample interval of the histories kept for the figures [s].
+#: Sample interval of the histories kept for the figures [s]: the recording's interval.
 FIGURE_SAMPLE_S = 0.5
+#: Runs simulated at once: up to BATCH, within BATCH_BYTES of recording
+#: (``scenarios.budget.recording_bytes``); the progress bar moves a batch at a time.
+BATCH, BATCH_BYTES = 256, 64 * 2**20
 #: Frames of the animated GIF, and its frame rate [1/s].
 GIF_FRAMES = 60
 GIF_FPS = 10
@@ -107,23 +109,27 @@ def law_scenario(source, overrides, law):
 
 
 def fly_law(law, scenario, poses, progress=None):
-    """``LawRuns`` of ``scenario`` from ``poses`` (B, N, 3), in batches of ``BATCH`` runs, with
-    the run seeds of ``scenario.seed`` (the same for every law of a comparison)."""
+    """``LawRuns`` of ``scenario`` from ``poses`` (B, N, 3), recorded every
+    ``FIGURE_SAMPLE_S`` (the table's metrics are the kernel's, whatever the recording), in
+    batches of up to ``BATCH`` runs, with the run seeds of ``scenario.seed`` (the same for every
+    law of a comparison)."""
     n_runs = poses.shape[0]
     seeds = run_seeds(scenario.seed, n_runs)
+    every = max(1, int(round(FIGURE_SAMPLE_S / scenario.dt)))
+    recorded = scenario.model_copy(update={"record_rate_hz": 1.0 / (every * scenario.dt)})
+    batch = int(np.clip(BATCH_BYTES // recording_bytes(recorded), 1, BATCH))
     status, metrics, kept = [], [], {"distance": [], "x_r": [], "y_r": []}
     t = None
-    for lo in range(0, n_runs, BATCH):
-        hi = min(lo + BATCH, n_runs)
-        res = simulate_tracking(scenario, poses=poses[lo:hi], record=True, seeds=seeds[lo:hi])
-        every = max(1, int(round(FIGURE_SAMPLE_S / scenario.dt)))
-        t = res.t[::every]
+    for lo in range(0, n_runs, batch):
+        hi = min(lo + batch, n_runs)
+        res = simulate_tracking(recorded, poses=poses[lo:hi], record=True, seeds=seeds[lo:hi])
+        t = res.t
         for b in range(hi - lo):
             ok = res.status[b] == STATUS_OK
             metrics.append(scenario_metrics(scenario, res, run=b) if ok else None)
         status.append(res.status)
         for name in kept:
-            kept[name].append(res[name][::every])
+            kept[name].append(res[name])
         if progress is not None:
             progress.update(hi - lo)
     return LawRuns(law=law, scenario=scenario, status=np.concatenate(status), metrics=metrics, t=t,
