@@ -135,9 +135,23 @@ def _within_budget(name, overrides, args):
     return sc
 
 
+def _changing(name, overrides):
+    """``overrides``, or none when they leave scenario ``name`` as written (``--set
+    duration=300`` on ch3.s1, whose duration is 300 s), with a line that says so: its claims
+    are then checked as written."""
+    from .scenarios.registry import load_scenario
+
+    if not overrides or load_scenario(name, overrides) != load_scenario(name):
+        return overrides
+    _say(f"standoff: note: {', '.join(overrides)} leaves {name} as written: its claims are "
+         "checked as written")
+    return []
+
+
 def claim_lines(results, overrides):
-    """``standoff run``'s lines for its scenario's claims. A run with ``--set`` overrides is not
-    the scenario its claims were written for (another law, gain, duration...): a first line
+    """``standoff run``'s lines for its scenario's claims. A run whose ``--set`` overrides change
+    the scenario is not the one its claims were written for (another law, gain, duration...),
+    and ``overrides`` are those (``_changing``): a first line
     names the overrides, and a claim "holds" or "does not hold" on it, where on the scenario as
     written it is "pass" or "not reproduced"."""
     if overrides and results:
@@ -173,7 +187,7 @@ def cmd_run(args):
         _say(f"standoff: running {', '.join(ids)} too, as shipped: a claim of {sc.id} compares "
              f"with {'it' if len(ids) == 1 else 'them'}")
         others = reference_metrics(sc)
-    for line in claim_lines(claims(srun, others), args.set):
+    for line in claim_lines(claims(srun, others), _changing(args.scenario, args.set)):
         print(line)
     if srun.failed:
         _say(f"standoff: error: {failure_line(sc.id, srun.failure)}")

@@ -35,3 +35,15 @@ def test_a_run_as_written_says_pass_or_not_reproduced(tmp_path, capsys):
     assert main(["run", "ch3.s1", "--no-plots", "--out", str(tmp_path / "p")]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert len(lines) == 5 and all(x.startswith("  [pass]") for x in lines[1:])
+
+
+def test_overrides_that_leave_the_scenario_as_written_check_its_claims_as_written(tmp_path, capsys):
+    # GIVEN ch3.s1's own duration (300 s) and law given with --set
+    assert main(["run", "ch3.s1", "--set", "duration=300", "--set", 'control.heading_law="saturated"',
+                 "--no-plots", "--out", str(tmp_path / "w")]) == 0
+    captured = capsys.readouterr()
+    # THEN the claims are the shipped scenario's verdicts, and a line says why
+    lines = captured.out.splitlines()
+    assert len(lines) == 5 and all(x.startswith("  [pass]") for x in lines[1:])
+    assert ("standoff: note: duration=300, control.heading_law=\"saturated\" leaves ch3.s1 as "
+            "written: its claims are checked as written") in captured.err
