@@ -143,3 +143,12 @@ def test_the_key_changes_with_a_kernel_source_only(tmp_path):
         edited.write_text(before)
     (copy / "guidance" / "new_law.py").write_text("X = 1\n")          # a new file counts too
     assert standoff.kernel_sources_digest(copy) != key
+
+
+def test_importing_the_laws_compiles_no_command():
+    # the engine inlines a command's Python function: a command compiled at import (a signature
+    # in its decorator) cost a cold first run ~20 s for the seven built-in laws
+    code = ("from standoff.control.registry import HEADING_LAWS\n"
+            "print(sorted(n for n, law in HEADING_LAWS.items() if law.command.signatures))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

@@ -76,7 +76,8 @@ class LawRuns:
     law : the name given on the command line (``thesis`` or a registered law).
     scenario : the validated scenario it ran.
     status : (B,) exit status per run (``simulation.result.STATUS_*``).
-    metrics : B metrics dicts (``scenario_metrics``), None for a run that turned non-finite.
+    metrics : B metrics dicts (``scenario_metrics``), None for a run that turned non-finite;
+        the few read from the recording (``initial_saturation_s``, ...) at ``t``'s resolution.
     t : (T,) sample instants of the kept histories [s], every ``FIGURE_SAMPLE_S``.
     distance, x_r, y_r : (T, B, N) [m] relative distance and position at ``t``.
     """
