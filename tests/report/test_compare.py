@@ -55,6 +55,14 @@ def test_the_histories_and_table_metrics_are_those_of_a_run_recorded_at_every_st
             assert runs.metrics[b]["uavs"][0][key] == whole[key]
 
 
+def test_a_long_run_keeps_at_most_figure_samples():
+    # 1 000 s at dt = 0.01 s: 0.5 s would be 2 001 samples; 801 over the run is every 1.25 s
+    runs = fly_law("gvf", law_scenario("ch3.s1", ["duration=1000.0"], "gvf"),
+                   draw_initial_poses(1, 5, 400.0))
+    assert runs.t.shape == (801,) and runs.t[1] == 1.25 and runs.t[-1] == 1000.0
+    assert runs.distance.shape == (801, 1, 1)
+
+
 def _uav(settle, error, effort):
     return {"settle_time_s": settle, "final_distance_error_m": error, "min_distance_m": 390.0,
             "saturated_fraction": 0.5, "control_effort_rad2_s": effort}

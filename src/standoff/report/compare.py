@@ -59,8 +59,10 @@ HIGHER_IS_BETTER = ["converged"]
 SETTLE_BAND = 0.05
 #: Initial distances are drawn from U[0, START_RADII * r_d] (issue 12).
 START_RADII = 5.0
-#: Sample interval of the histories kept for the figures [s]: the recording's interval.
-FIGURE_SAMPLE_S = 0.5
+#: The histories kept for the figures (the recording): a sample every FIGURE_SAMPLE_S [s], or
+#: FIGURE_SAMPLES over the run if that is coarser (0.5 s up to 400 s runs): ~24 B a sample, UAV
+#: and run of a law.
+FIGURE_SAMPLE_S, FIGURE_SAMPLES = 0.5, 801
 #: Runs simulated at once: up to BATCH, within BATCH_BYTES of recording
 #: (``scenarios.budget.recording_bytes``); the progress bar moves a batch at a time.
 BATCH, BATCH_BYTES = 256, 64 * 2**20
@@ -78,7 +80,7 @@ class LawRuns:
     status : (B,) exit status per run (``simulation.result.STATUS_*``).
     metrics : B metrics dicts (``scenario_metrics``), None for a run that turned non-finite;
         the few read from the recording (``initial_saturation_s``, ...) at ``t``'s resolution.
-    t : (T,) sample instants of the kept histories [s], every ``FIGURE_SAMPLE_S``.
+    t : (T,) sample instants of the kept histories [s] (``fly_law``).
     distance, x_r, y_r : (T, B, N) [m] relative distance and position at ``t``.
     """
 
@@ -111,12 +113,14 @@ def law_scenario(source, overrides, law):
 
 def fly_law(law, scenario, poses, progress=None):
     """``LawRuns`` of ``scenario`` from ``poses`` (B, N, 3), recorded every
-    ``FIGURE_SAMPLE_S`` (the table's metrics are the kernel's, whatever the recording), in
+    ``FIGURE_SAMPLE_S`` or ``FIGURE_SAMPLES`` over the run (the table's metrics are the
+    kernel's, whatever the recording), in
     batches of up to ``BATCH`` runs, with the run seeds of ``scenario.seed`` (the same for every
     law of a comparison)."""
     n_runs = poses.shape[0]
     seeds = run_seeds(scenario.seed, n_runs)
-    every = max(1, int(round(FIGURE_SAMPLE_S / scenario.dt)))
+    every = max(1, int(round(FIGURE_SAMPLE_S / scenario.dt)),
+                math.ceil(scenario.n_steps / (FIGURE_SAMPLES - 1)))
     recorded = scenario.model_copy(update={"record_rate_hz": 1.0 / (every * scenario.dt)})
     batch = int(np.clip(BATCH_BYTES // recording_bytes(recorded), 1, BATCH))
     status, metrics, kept = [], [], {"distance": [], "x_r": [], "y_r": []}
