@@ -112,11 +112,10 @@ def law_scenario(source, overrides, law):
 
 
 def fly_law(law, scenario, poses, progress=None):
-    """``LawRuns`` of ``scenario`` from ``poses`` (B, N, 3), recorded every
-    ``FIGURE_SAMPLE_S`` or ``FIGURE_SAMPLES`` over the run (the table's metrics are the
-    kernel's, whatever the recording), in
-    batches of up to ``BATCH`` runs, with the run seeds of ``scenario.seed`` (the same for every
-    law of a comparison)."""
+    """``LawRuns`` of ``scenario`` from ``poses`` (B, N, 3), recorded every ``FIGURE_SAMPLE_S``
+    or ``FIGURE_SAMPLES`` over the run (the table's metrics are the kernel's, whatever the
+    recording), in batches of up to ``BATCH`` runs, with the run seeds of ``scenario.seed`` (the
+    same for every law of a comparison)."""
     n_runs = poses.shape[0]
     seeds = run_seeds(scenario.seed, n_runs)
     every = max(1, int(round(FIGURE_SAMPLE_S / scenario.dt)),
