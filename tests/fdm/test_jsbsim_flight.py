@@ -194,3 +194,22 @@ def test_a_flight_leaves_the_working_folder_and_stdout_alone(tmp_path):
                          text=True, check=True)
     assert out.stdout.split() == ["121"]          # 1 s at the 120 Hz FDM rate, both ends
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_law_is_compiled_before_the_flights_clock_starts(monkeypatch):
+    # its wall time (and real-time factor) is the flight's, not a cold compilation's
+    import standoff.fdm.jsbsim_flight as jf
+    from standoff.control.law import HeadingLaw
+
+    events = []
+    monkeypatch.setattr(HeadingLaw, "compile", lambda law: events.append("compile"))
+    real = jf.time
+
+    class Clock:
+        def perf_counter(self):
+            events.append("clock")
+            return real.perf_counter()
+    monkeypatch.setattr(jf, "time", Clock())
+    sc = load_scenario("fdm.ch3_s1", ["duration=0.5"])
+    fly_jsbsim(sc, initial_poses(sc), progress=False)
+    assert events[:2] == ["compile", "clock"]

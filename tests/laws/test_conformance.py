@@ -5,6 +5,7 @@ import math
 from pathlib import Path
 
 import numba as nb
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -64,3 +65,23 @@ def test_a_law_off_its_orbit_fails_the_orbit_check(monkeypatch):
     monkeypatch.setitem(HEADING_LAWS, "straight", HeadingLaw(name="straight", command=straight))
     problems = closed_loop_problems("straight", load_scenario("ch3.s1"))
     assert any(p.startswith("orbit:") for p in problems), problems
+
+
+def test_compile_gives_the_overload_a_call_from_python_uses():
+    # GIVEN a command without a signature in its decorator, as the built-in laws' are
+    @nb.njit
+    def scaled(obs, prm):
+        return prm[0] * obs.x_r
+
+    law = HeadingLaw(name="scaled", command=scaled)
+    assert scaled.signatures == []
+    law.compile()
+    # THEN a call from Python with an Observation and a row runs it, compiling nothing more
+    assert scaled(Observation(*([3.0] * 12)), np.array([2.0])) == 6.0
+    assert scaled.signatures == [COMMAND_SIGNATURE.args]
+
+
+def test_compile_is_a_no_op_for_a_command_compiled_with_its_signature():
+    law = HeadingLaw(name="nan_somewhere", command=_nan_at_the_target)
+    law.compile()
+    assert _nan_at_the_target.signatures == [COMMAND_SIGNATURE.args]

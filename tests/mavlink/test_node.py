@@ -12,6 +12,7 @@ pytest.importorskip("pymavlink")
 from _peer import MODE, ORIGIN, Peer, mavlink  # noqa: E402
 
 from standoff.cli import main  # noqa: E402
+from standoff.control.law import HeadingLaw  # noqa: E402
 from standoff.mavlink.cli import flight_metrics  # noqa: E402
 from standoff.mavlink.link import ROLL_ONLY_TYPE_MASK, CommandError, Link, LinkError  # noqa: E402
 from standoff.mavlink.node import (GRAVITY, GuidanceNode, NodeConfig,  # noqa: E402
@@ -223,6 +224,21 @@ def test_fly_command_writes_flown_and_kinematic_figures(tmp_path, capsys):
     header = (tmp_path / "out" / "timeseries.csv").read_text().splitlines()[0]
     assert header.startswith("t [s],x [m],y [m]")
     assert (tmp_path / "out" / "kinematic" / "timeseries.csv").is_file()
+
+
+def test_fly_compiles_the_law_before_it_connects(tmp_path, monkeypatch, capsys):
+    # a command compiles on its first call from Python: seconds, cold, at the first tick in
+    # GUIDED, unless the command compiles the law first
+    events = []
+    monkeypatch.setattr(HeadingLaw, "compile", lambda law: events.append(f"compile {law.name}"))
+
+    def refused(url):
+        events.append("connect")
+        raise LinkError("refused")
+    monkeypatch.setattr("standoff.mavlink.cli.Link", refused)
+    assert main(["fly", "ch3.s1", "--mavlink", "tcp:127.0.0.1:5760", "--law", "gvf",
+                 "--duration", "1", "--out", str(tmp_path / "out"), "--no-plots"]) == 1
+    assert events == ["compile gvf", "connect"]
 
 
 @pytest.mark.parametrize("argv, message", [

@@ -25,8 +25,8 @@ type ``HeadingLawType(key)``, its key the law's name and a hash of its module's 
 on disk under that key (a changed law file is a new key): a user's law from outside the package
 runs at the cost of a built-in one, after one compilation on its first run. The built-in laws'
 commands take no signature in their decorators, so that each compiles on its first call from
-Python (``evaluate``, ``standoff fly``, a JSBSim flight), not at import: with a cold cache, import
-compiled all seven, ~20 s of a first run.
+Python (``evaluate``) or ``HeadingLaw.compile`` (``standoff fly``, a JSBSim flight), not at
+import: with a cold cache, import compiled all seven, ~20 s of a first run.
 """
 
 import functools
@@ -123,6 +123,12 @@ class HeadingLaw:
         except (OSError, TypeError):
             source = self.command.py_func.__code__.co_code.hex()
         return f"{self.name}-{hashlib.sha1(source.encode()).hexdigest()[:12]}"
+
+    def compile(self):
+        """Compile ``command`` for ``COMMAND_SIGNATURE`` now, or load it from the cache. Its
+        first call from Python would do it then, seconds on a cold cache: a loop with a clock
+        (``standoff fly`` before GUIDED, a timed JSBSim flight) calls this before it starts."""
+        self.command.get_compile_result(COMMAND_SIGNATURE)   # no-op if compiled (a signature given)
 
     def evaluate(self, prm=None, **observation):
         """u [rad/s] for arrays of observation fields (broadcast), with ``prm`` the parameter

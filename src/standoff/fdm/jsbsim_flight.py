@@ -221,6 +221,7 @@ def fly_jsbsim(sc, poses, progress=True):
              if sc.control.airspeed_law == "temporal_separation" else None)
     status = STATUS_OK
     failure = None
+    law.compile()                       # before the clock: the wall time is the flight's
     start = time.perf_counter()
     for k in tqdm(range(n_rec), desc=sc.id, unit="step", unit_scale=every * dt,
                   disable=None if progress else True, leave=False):

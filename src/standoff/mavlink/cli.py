@@ -157,6 +157,7 @@ def cmd_fly(args):
     out = prepare_output_dir(args.out, force=args.force)
     kinematic = run(load_scenario(args.scenario, overrides + [f"duration={duration!r}"]))
     write_run(kinematic, prepare_output_dir(out / "kinematic", force=args.force), plots=False)
+    sc.control.law.compile()            # now, not at the first tick in GUIDED
     try:
         link = Link(args.mavlink)
         telemetry = Telemetry(link.system)
