@@ -138,3 +138,20 @@ def test_unknown_kind_is_nan_in_the_kernel_and_an_error_in_python():
         field_kind_id("sinc")
     with pytest.raises(ValueError):
         tanh_field_params(F_MAX, -1.0, 1.0)
+
+
+@pytest.mark.parametrize("beta", [1.0, 0.5, 2.0])
+def test_tanh_field_equals_its_closed_form_with_libm_pow_bit_for_bit(beta):
+    """The kernel skips pow for the exponents 1 and 0 (beta = 1, Table 6.1): the value and the
+    gradient equal f_max 2e/(1+e), e = exp(-2 alpha r^beta), and g'(r)/r (dx, dy) evaluated here
+    with libm's pow (CPython's math.pow) and hypot (NumPy's; CPython's math.hypot is its own),
+    bit for bit."""
+    p = tanh_field_params(F_MAX, ALPHA, beta)
+    rng = np.random.default_rng(3)
+    for dx, dy in rng.uniform(-3000.0, 3000.0, (200, 2)):
+        r = float(np.hypot(dx, dy))
+        e = math.exp(-2.0 * (ALPHA * math.pow(r, beta)))
+        sech2 = 4.0 * e / ((1.0 + e) * (1.0 + e))
+        c = -F_MAX * ALPHA * beta * math.pow(r, beta - 1.0) * sech2 / r
+        assert field_value(FIELD_TANH, p, dx, dy) == F_MAX * (2.0 * e / (1.0 + e))
+        assert field_gradient(FIELD_TANH, p, dx, dy) == (c * dx, c * dy)

@@ -154,3 +154,30 @@ def test_formation_spacing_spreads_the_followers_and_improves_the_gradient():
             < 0.6 * plain.metrics["gradient_error_mean"][0])
     assert np.all(plain["airspeed"][:, 0, 1:] == 20.0)
     assert np.all(np.isnan(plain["separation_error"]))
+
+
+def test_runs_one_after_another_in_one_workspace_equal_each_run_alone():
+    """One thread flies a batch's runs in one set of work arrays (``seeking.workspace``): a run
+    after runs of other source velocities, noise and headings gives the bits it gives alone."""
+    import numba
+
+    cfg = SeekingConfig(duration=40.0, measurement_noise_std=1.0, formation_spacing_margin=2.0)
+    rng = np.random.default_rng(5)
+    psi = rng.uniform(-math.pi, math.pi, (3, 5))
+    configs = [cfg.model_copy(update={"source_velocity": (v, -0.5 * v),
+                                      "measurement_noise_std": s})
+               for v, s in ((0.0, 1.0), (3.0, 0.0), (-2.0, 2.0))]
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        batch = simulate_seeking(cfg, POSITIONS, psi, seed=7, record_every=5, configs=configs)
+    finally:
+        numba.set_num_threads(threads)
+    seeds = run_seeds(7, 3)
+    for b in (2, 1):
+        alone = simulate_seeking(cfg, POSITIONS, psi[b:b + 1], record_every=5,
+                                 configs=configs[b:b + 1], seeds=seeds[b:b + 1])
+        for name in batch.signals:
+            np.testing.assert_array_equal(batch[name][:, b:b + 1], alone[name])
+        for name, v in batch.metrics.items():
+            np.testing.assert_array_equal(v[b:b + 1], alone.metrics[name])

@@ -26,7 +26,7 @@ import math
 import numba as nb
 
 from ..guidance.temporal_phase import separation_error, temporal_phase
-from ..models.kinematics import relative_course, relative_speed
+from ..models.kinematics import relative_velocity
 from ..numerics import EPSILON, sat, saturate, sign, ufunc_twin, wrap_to_pi
 from .airspeed import follower_airspeed as separation_airspeed
 
@@ -82,12 +82,21 @@ def leader_heading_rate(relative_course_, desired_relative_course_, course_rate_
 
 # --------------------------------------------------------------------------- followers (6.39)-(6.46)
 @nb.njit(cache=True, error_model="numpy")
+def follower_relative_velocity(follower_airspeed, cos_follower, sin_follower, leader_airspeed,
+                               cos_leader, sin_leader):
+    """v_i e(psi_i) - v_1 e(psi_1), the velocity of (6.40) relative to the leader [m/s], from
+    the headings' cosines and sines (a simulator evaluates them once a stage)."""
+    return relative_velocity(follower_airspeed, cos_follower, sin_follower,
+                             leader_airspeed * cos_leader, leader_airspeed * sin_leader)
+
+
+@nb.njit(cache=True, error_model="numpy")
 def follower_relative_motion(follower_airspeed, follower_heading, leader_airspeed, leader_heading):
     """(v_i1 [m/s], chi_i [rad]) of (6.40) from the current velocities (module docstring)."""
-    tx = leader_airspeed * math.cos(leader_heading)
-    ty = leader_airspeed * math.sin(leader_heading)
-    return (relative_speed(follower_airspeed, follower_heading, tx, ty),
-            relative_course(follower_airspeed, follower_heading, tx, ty))
+    vx, vy = follower_relative_velocity(follower_airspeed, math.cos(follower_heading),
+                                        math.sin(follower_heading), leader_airspeed,
+                                        math.cos(leader_heading), math.sin(leader_heading))
+    return math.hypot(vx, vy), math.atan2(vy, vx)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -125,6 +134,19 @@ def follower_heading_rate(course_rate, follower_airspeed, follower_heading, lead
 
 
 @nb.njit(cache=True, error_model="numpy")
+def follower_law(relative_x, relative_y, relative_speed_, relative_course_, follower_airspeed,
+                 follower_heading, leader_airspeed, leader_heading, leader_heading_rate_,
+                 formation_radius, rate_margin, gain, max_heading_rate):
+    """Follower controller from v_i1 and chi_i of (6.40): chi_i' of (6.42) mapped by (6.41),
+    cut at w_max [rad/s]."""
+    chi_rate = formation_course_rate(relative_x, relative_y, relative_course_, relative_speed_,
+                                     formation_radius, rate_margin, gain)
+    return saturate(follower_heading_rate(chi_rate, follower_airspeed, follower_heading,
+                                          leader_airspeed, leader_heading, leader_heading_rate_),
+                    max_heading_rate)
+
+
+@nb.njit(cache=True, error_model="numpy")
 def saturated_follower_heading_rate(relative_x, relative_y, follower_airspeed, follower_heading,
                                     leader_airspeed, leader_heading, leader_heading_rate_,
                                     formation_radius, rate_margin, gain, max_heading_rate):
@@ -135,11 +157,9 @@ def saturated_follower_heading_rate(relative_x, relative_y, follower_airspeed, f
     """
     vi1, chi = follower_relative_motion(follower_airspeed, follower_heading, leader_airspeed,
                                         leader_heading)
-    chi_rate = formation_course_rate(relative_x, relative_y, chi, vi1, formation_radius,
-                                     rate_margin, gain)
-    return saturate(follower_heading_rate(chi_rate, follower_airspeed, follower_heading,
-                                          leader_airspeed, leader_heading, leader_heading_rate_),
-                    max_heading_rate)
+    return follower_law(relative_x, relative_y, vi1, chi, follower_airspeed, follower_heading,
+                        leader_airspeed, leader_heading, leader_heading_rate_, formation_radius,
+                        rate_margin, gain, max_heading_rate)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -163,7 +183,7 @@ def formation_lyapunov_rate(relative_x, relative_y, relative_course_, rate_margi
 
 
 # --------------------------------------------------------------------------- spacing (ours, after ch. 5)
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def formation_temporal_phase(relative_x, relative_y, leader_heading, table):
     """Temporal phase (5.4) of a follower on its orbit around the leader [rad] (ours).
 
@@ -176,7 +196,7 @@ def formation_temporal_phase(relative_x, relative_y, leader_heading, table):
     return temporal_phase(math.atan2(relative_y, relative_x) - leader_heading, table)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def formation_spacing_airspeed(ahead_x, ahead_y, relative_x, relative_y, leader_heading, table,
                                desired_separation, nominal_airspeed, airspeed_margin,
                                formation_radius):
@@ -188,11 +208,22 @@ def formation_spacing_airspeed(ahead_x, ahead_y, relative_x, relative_y, leader_
     v = ``nominal_airspeed`` [m/s], Delta v = ``airspeed_margin`` [m/s], r_d = r_c. Returns
     (v_i command [m/s], not clamped: the caller applies (2.2); Delta tau_i [rad]).
     """
-    dtau = separation_error(formation_temporal_phase(ahead_x, ahead_y, leader_heading, table),
+    return spacing_airspeed(formation_temporal_phase(ahead_x, ahead_y, leader_heading, table),
                             formation_temporal_phase(relative_x, relative_y, leader_heading, table),
-                            desired_separation)
-    v = separation_airspeed(nominal_airspeed, airspeed_margin, dtau, math.hypot(ahead_x, ahead_y),
-                            math.hypot(relative_x, relative_y), formation_radius)
+                            math.hypot(ahead_x, ahead_y), math.hypot(relative_x, relative_y),
+                            desired_separation, nominal_airspeed, airspeed_margin,
+                            formation_radius)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def spacing_airspeed(ahead_phase, phase, ahead_distance, distance, desired_separation,
+                     nominal_airspeed, airspeed_margin, formation_radius):
+    """``formation_spacing_airspeed`` from the two followers' temporal phases
+    (``formation_temporal_phase``) [rad] and distances to the leader [m] (a simulator evaluates
+    each follower's once a stage). Returns (v_i command [m/s], Delta tau_i [rad])."""
+    dtau = separation_error(ahead_phase, phase, desired_separation)
+    v = separation_airspeed(nominal_airspeed, airspeed_margin, dtau, ahead_distance, distance,
+                            formation_radius)
     return v, dtau
 
 

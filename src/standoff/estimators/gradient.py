@@ -40,7 +40,7 @@ GRADIENT_RCOND_MIN = 1e-8
 GRADIENT_DEGENERATE_SCALE = R_EPSILON * R_EPSILON
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _normal_equations(x, y, f):
     """(a, b, c, p, q, det) with P^T P = [[a, b], [b, c]], P^T df = (p, q), det by Cauchy-Binet."""
     n = x.shape[0]
@@ -65,7 +65,7 @@ def _normal_equations(x, y, f):
     return a, b, c, p, q, det
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def least_squares_gradient(x, y, f):
     """Least-squares gradient at the leader, eqs. (6.2)-(6.4).
 

@@ -10,7 +10,7 @@ import math
 
 import numba as nb
 
-from ..models.kinematics import course_rate_gain, relative_course, relative_speed
+from ..models.kinematics import relative_motion
 from ..numerics import ufunc_twin, wrap_to_pi
 
 _F8_4 = "float64(float64,float64,float64,float64)"
@@ -29,9 +29,7 @@ def leader_relative_motion(airspeed, heading, source_velocity_x, source_velocity
     (v_1r [m/s], chi_1 [rad], lambda_u [-]); at v_1r = 0 (only if ||v_s_hat|| = v_1) chi_1 = 0
     and lambda_u is guarded (finite).
     """
-    return (relative_speed(airspeed, heading, source_velocity_x, source_velocity_y),
-            relative_course(airspeed, heading, source_velocity_x, source_velocity_y),
-            course_rate_gain(airspeed, heading, source_velocity_x, source_velocity_y))
+    return relative_motion(airspeed, heading, source_velocity_x, source_velocity_y)
 
 
 @nb.njit(cache=True, error_model="numpy")

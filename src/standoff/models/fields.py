@@ -114,21 +114,39 @@ def _sech2_and_one_minus_tanh(s):
 
 
 @nb.njit(cache=True, error_model="numpy")
+def _power(r, beta):
+    """r^beta, without libm's pow for the exponents 1 and 0 (the §6.4 field's beta = 1 and its
+    beta - 1): r and 1 are what pow returns for them (C99 F.9.4.4; glibc's pow is within
+    1 ulp, and r is the only double that near r^1), at a small part of its cost."""
+    if beta == 1.0:
+        return r
+    if beta == 0.0:
+        return 1.0
+    return r ** beta
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _tanh_radial_slope(f_max, alpha, beta, r):
+    """(g'(r), s, sech^2 s) of the tanh profile at r > 0, s = alpha r^beta [fu/m, -, -]."""
+    s = alpha * _power(r, beta)
+    sech2, _ = _sech2_and_one_minus_tanh(s)
+    return -f_max * alpha * beta * _power(r, beta - 1.0) * sech2, s, sech2
+
+
+@nb.njit(cache=True, error_model="numpy")
 def _tanh_radial_derivatives(f_max, alpha, beta, r):
     """(g'(r), g''(r)) of the tanh profile at r > 0 [fu/m], [fu/m^2]."""
-    s = alpha * r ** beta
-    sech2, _ = _sech2_and_one_minus_tanh(s)
+    g1, s, sech2 = _tanh_radial_slope(f_max, alpha, beta, r)
     th = math.tanh(s)
-    g1 = -f_max * alpha * beta * r ** (beta - 1.0) * sech2
-    g2 = -f_max * alpha * beta * sech2 * ((beta - 1.0) * r ** (beta - 2.0)
-                                          - 2.0 * alpha * beta * r ** (2.0 * beta - 2.0) * th)
+    g2 = -f_max * alpha * beta * sech2 * ((beta - 1.0) * _power(r, beta - 2.0)
+                                          - 2.0 * alpha * beta * _power(r, 2.0 * beta - 2.0) * th)
     return g1, g2
 
 
 @nb.njit(cache=True, error_model="numpy")
 def tanh_field_value(f_max, alpha, beta, dx, dy):
     """f = f_max [1 - tanh(alpha ||r - r_s||^beta)], Remark 6.1 / §6.4 [fu]; f(0) = f_max."""
-    s = alpha * math.hypot(dx, dy) ** beta
+    s = alpha * _power(math.hypot(dx, dy), beta)
     _, omt = _sech2_and_one_minus_tanh(s)
     return f_max * omt
 
@@ -139,8 +157,7 @@ def tanh_field_gradient(f_max, alpha, beta, dx, dy):
     r = math.hypot(dx, dy)
     if r < SOURCE_RADIUS:
         return 0.0, 0.0
-    g1, _ = _tanh_radial_derivatives(f_max, alpha, beta, r)
-    c = g1 / r
+    c = _tanh_radial_slope(f_max, alpha, beta, r)[0] / r
     return c * dx, c * dy
 
 
@@ -196,7 +213,7 @@ def quadratic_field_value(f_max, hxx, hxy, hyy, dx, dy):
 
 
 # --------------------------------------------------------------------------- dispatch by kind
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def field_value(kind, params, dx, dy):
     """Field value f at offset (dx, dy) [m] from the source [fu]; NaN for an unknown kind."""
     if kind == FIELD_TANH:
@@ -211,7 +228,7 @@ def field_value(kind, params, dx, dy):
     return math.nan
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def field_gradient(kind, params, dx, dy):
     """Gradient (g_x, g_y) = grad f at offset (dx, dy) [fu/m]; NaN for an unknown kind."""
     if kind == FIELD_TANH:

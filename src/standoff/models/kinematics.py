@@ -35,9 +35,15 @@ def unicycle_rates(airspeed, heading, heading_rate, wind_x, wind_y):
 
     With the inertial position, (x', y') = (v cos psi + W_x, v sin psi + W_y).
     """
-    return (airspeed * math.cos(heading) + wind_x,
-            airspeed * math.sin(heading) + wind_y,
-            heading_rate)
+    vx, vy = unicycle_velocity(airspeed, math.cos(heading), math.sin(heading), wind_x, wind_y)
+    return vx, vy, heading_rate
+
+
+@nb.njit(cache=True, error_model="numpy")
+def unicycle_velocity(airspeed, cos_heading, sin_heading, wind_x, wind_y):
+    """(x', y') of (2.4), v (cos psi, sin psi) + W [m/s], from cos psi and sin psi evaluated
+    once by the caller."""
+    return airspeed * cos_heading + wind_x, airspeed * sin_heading + wind_y
 
 
 @nb.njit(cache=True, error_model="numpy")

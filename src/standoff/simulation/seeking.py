@@ -58,16 +58,15 @@ import math
 import numba as nb
 import numpy as np
 
-from ..control.formation import leader_heading_rate, saturated_follower_heading_rate
-from ..control.formation import (follower_relative_motion, formation_lyapunov,
-                                 formation_spacing_airspeed)
+from ..control.formation import (follower_law, follower_relative_velocity, formation_lyapunov,
+                                 formation_temporal_phase, leader_heading_rate, spacing_airspeed)
 from ..estimators.gradient import GRADIENT_OK, least_squares_gradient
 from ..estimators.source_velocity import observer_rates, velocity_error_bound
-from ..guidance.level import desired_relative_course, leader_relative_motion, level_error_bound
+from ..guidance.level import desired_relative_course, level_error_bound
 from ..guidance.temporal_phase import temporal_phase_table
 from ..models.fields import (FIELD_N_PARAMS, field_gradient, field_kind_id, field_value,
                              gaussian_field_params, quadratic_field_params, tanh_field_params)
-from ..models.kinematics import constrain_inputs, unicycle_rates
+from ..models.kinematics import constrain_inputs, relative_velocity_and_gain, unicycle_velocity
 from ..numerics import wrap_to_pi
 from .config import LeaderLoss, SeekingFaults, SeekingParams, TimeGrid  # noqa: F401  (faults re-exported)
 from .result import (STATUS_NONFINITE, STATUS_OK, Signal, SimulationResult, failure_records,
@@ -160,8 +159,16 @@ M_GRADIENT_NORM_MIN = 18    # min ||G||, second half (valid once M_HALF_STEPS > 
 M_SEPARATION_MAX = 19       # max |Delta tau_i|, last 20 % (spaced followers; else 0)
 M_COUNT = 20
 
+#: Rows of the (W_COUNT, N) work array of a run: the per-UAV vectors of ``_closed_loop``.
+(W_XS, W_YS, W_FM, W_LX, W_LY, W_LF, W_U, W_VA, W_NOISE, W_COS, W_SIN, W_CHI, W_PHASE,
+ W_DIST) = range(14)
+W_COUNT = 14
+#: Planes of the (K_COUNT, N, S_COUNT) stage array: the RK4 slopes and the stage state.
+K_1, K_2, K_3, K_4, K_TMP = range(5)
+K_COUNT = 5
 
-@nb.njit(cache=True, error_model="numpy")
+
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _source_velocity_used(state, p):
     """(v_sx_hat, v_sy_hat) the laws use, by P_VELOCITY_MODE [m/s]."""
     mode = int(p[P_VELOCITY_MODE])
@@ -172,7 +179,7 @@ def _source_velocity_used(state, p):
     return 0.0, 0.0
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _acting_leader(p, t):
     """Index of the UAV that leads at step start time t [s]: 0, or the successor once the
     leader is lost (t >= t_loss)."""
@@ -181,22 +188,32 @@ def _acting_leader(p, t):
     return 0
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _is_lost(leader, i):
     """True for UAV i frozen by the leader loss (the old leader 0, once another UAV leads)."""
     return i == 0 and leader != 0
 
 
-@nb.njit(cache=True, error_model="numpy")
-def _closed_loop(state, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, sig, out):
+@nb.njit(cache=True, error_model="numpy", _nrt=False, forceinline=True)
+def _closed_loop(state, p, table, leader, work, signals, sig, out):
     """One evaluation of the closed loop at ``state`` (N, S_COUNT) with UAV ``leader`` leading.
 
-    Fills the applied heading rates ``u`` and airspeeds ``va`` (N,), the signals ``sig``
-    (N, R_COUNT) and the state derivative ``out`` (N, S_COUNT). ``xs, ys, fm`` (N,) are work
-    arrays (per UAV), ``lx, ly, lf`` (N,) the active UAVs' positions and readings, the leader
-    first, for (6.4). ``table``: the followers' temporal-phase table (``spacing_table``).
+    Fills the applied heading rates ``u`` and airspeeds ``va`` (rows of ``work``, the
+    (W_COUNT, N) arrays of ``workspace``), the state derivative ``out`` (N, S_COUNT) and, with
+    ``signals`` (a step's first stage), the signals ``sig`` (N, R_COUNT); the other stages skip
+    what only a signal reads (the true gradient, unless the laws take it; ||r_i1|| and V of the
+    followers; the wrapped headings). ``work`` also holds the step's measurement noise, cos psi_i
+    and sin psi_i (once a stage, for the laws and the rates), chi_i of (6.40) and, with the
+    spacing, each follower's temporal phase and distance to the leader; ``lx, ly, lf``: the
+    active UAVs' positions and readings, the leader first, for (6.4). ``table``: the followers'
+    temporal-phase table (``spacing_table``). Inlined in the step loop (``forceinline``): as a
+    call, from Numba's cache, it ran a ch6.s2 run at 1.7x the time.
     """
     n = state.shape[0]
+    xs, ys, fm, lx, ly, lf = work[W_XS], work[W_YS], work[W_FM], work[W_LX], work[W_LY], work[W_LF]
+    u, va, noise = work[W_U], work[W_VA], work[W_NOISE]
+    cosp, sinp, chi, phase, dist = (work[W_COS], work[W_SIN], work[W_CHI], work[W_PHASE],
+                                    work[W_DIST])
     kind = int(p[P_FIELD_KIND])
     fpar = p[P_FIELD_PARAMS:P_FIELD_PARAMS + FIELD_N_PARAMS]
     v1 = p[P_LEADER_AIRSPEED]
@@ -209,10 +226,13 @@ def _closed_loop(state, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, 
     for i in range(n):
         xs[i] = state[i, S_X]
         ys[i] = state[i, S_Y]
+        psi = state[i, S_PSI]
+        cosp[i], sinp[i] = math.cos(psi), math.sin(psi)    # one sincos
         f_true = field_value(kind, fpar, xs[i] - src_x, ys[i] - src_y)
         fm[i] = f_true + noise[i]
-        sig[i, R_FIELD] = f_true
-        sig[i, R_FIELD_MEASURED] = fm[i]
+        if signals:
+            sig[i, R_FIELD] = f_true
+            sig[i, R_FIELD_MEASURED] = fm[i]
     # 2. gradient at the leader, from the active UAVs (the leader first, then index order)
     lx[0], ly[0], lf[0] = xs[leader], ys[leader], fm[leader]
     m = 1
@@ -220,25 +240,25 @@ def _closed_loop(state, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, 
         if i != leader and not _is_lost(leader, i):
             lx[m], ly[m], lf[m] = xs[i], ys[i], fm[i]
             m += 1
-    tgx, tgy = field_gradient(kind, fpar, xs[leader] - src_x, ys[leader] - src_y)
-    if int(p[P_GRADIENT_MODE]) == GRADIENT_TRUE:
+    true_gradient = int(p[P_GRADIENT_MODE]) == GRADIENT_TRUE
+    tgx, tgy = math.nan, math.nan
+    if signals or true_gradient:
+        tgx, tgy = field_gradient(kind, fpar, xs[leader] - src_x, ys[leader] - src_y)
+    if true_gradient:
         gx, gy, rcond, gstat = tgx, tgy, 1.0, GRADIENT_OK
     else:
         gx, gy, rcond, gstat = least_squares_gradient(lx[:m], ly[:m], lf[:m])
     # 3.-4. leader
     vsx, vsy = _source_velocity_used(state, p)
     psi1 = state[leader, S_PSI]
-    v1r, chi1, lam = leader_relative_motion(v1, psi1, vsx, vsy)
+    c1, s1 = cosp[leader], sinp[leader]
+    vx1, vy1, lam = relative_velocity_and_gain(v1, c1, s1, vsx, vsy)   # (6.29)-(6.31)
+    chi1 = math.atan2(vy1, vx1)
     chi1_d = desired_relative_course(gx, gy, fm[leader], p[P_DESIRED_LEVEL])
     u1_cmd = leader_heading_rate(chi1, chi1_d, lam, p[P_LEADER_COURSE_RATE],
                                  p[P_SATURATION_SLOPE], w_max)
     _, u1 = constrain_inputs(v1, u1_cmd, v1, v1, w_max)
     u[leader] = u1
-    sig[leader, R_ROLE] = ROLE_LEADER
-    sig[leader, R_AIRSPEED] = v1
-    sig[leader, R_RELATIVE_COURSE] = chi1
-    sig[leader, R_LEADER_DISTANCE] = 0.0
-    sig[leader, R_LYAPUNOV] = 0.0
     # 5a. follower airspeeds: v_i, or with spacing (ours) (5.9) on the follower ahead in index
     # order, tau_d = 2 pi / (number of followers); the first follower flies v_i, like (5.8)
     dv = p[P_SPACING_MARGIN]
@@ -246,15 +266,20 @@ def _closed_loop(state, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, 
     ahead = -1
     for i in range(n):
         va[i] = vi
-        sig[i, R_SEPARATION_ERROR] = math.nan
+        if signals:
+            sig[i, R_SEPARATION_ERROR] = math.nan
         if i == leader or _is_lost(leader, i):
             continue
+        if dv > 0.0:     # each follower's phase and distance once, for itself and the next
+            phase[i] = formation_temporal_phase(xs[i] - xs[leader], ys[i] - ys[leader], psi1,
+                                                table)
+            dist[i] = math.hypot(xs[i] - xs[leader], ys[i] - ys[leader])
         if dv > 0.0 and ahead >= 0:
-            v_cmd, dtau = formation_spacing_airspeed(
-                xs[ahead] - xs[leader], ys[ahead] - ys[leader], xs[i] - xs[leader],
-                ys[i] - ys[leader], psi1, table, 2.0 * math.pi / n_fol, vi, dv, rc)
+            v_cmd, dtau = spacing_airspeed(phase[ahead], phase[i], dist[ahead], dist[i],
+                                           2.0 * math.pi / n_fol, vi, dv, rc)
             va[i], _ = constrain_inputs(v_cmd, 0.0, vi - dv, vi + dv, w_max)
-            sig[i, R_SEPARATION_ERROR] = dtau
+            if signals:
+                sig[i, R_SEPARATION_ERROR] = dtau
         ahead = i
     # 5b. followers' heading rates (and the frozen old leader)
     for i in range(n):
@@ -262,23 +287,14 @@ def _closed_loop(state, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, 
             continue
         if _is_lost(leader, i):
             u[i] = 0.0
-            sig[i, R_ROLE] = ROLE_LOST
-            sig[i, R_AIRSPEED] = 0.0
-            sig[i, R_RELATIVE_COURSE] = math.nan
-            sig[i, R_LEADER_DISTANCE] = math.nan
-            sig[i, R_LYAPUNOV] = math.nan
             continue
         xi1 = xs[i] - xs[leader]
         yi1 = ys[i] - ys[leader]
-        ui_cmd = saturated_follower_heading_rate(xi1, yi1, va[i], state[i, S_PSI], v1, psi1, u1,
-                                                 rc, p[P_RATE_MARGIN], p[P_FORMATION_GAIN], w_max)
+        vx, vy = follower_relative_velocity(va[i], cosp[i], sinp[i], v1, c1, s1)   # (6.40)
+        chi[i] = math.atan2(vy, vx)
+        ui_cmd = follower_law(xi1, yi1, math.hypot(vx, vy), chi[i], va[i], state[i, S_PSI], v1,
+                              psi1, u1, rc, p[P_RATE_MARGIN], p[P_FORMATION_GAIN], w_max)
         _, u[i] = constrain_inputs(va[i], ui_cmd, va[i], va[i], w_max)
-        _, chi_i = follower_relative_motion(va[i], state[i, S_PSI], v1, psi1)
-        sig[i, R_ROLE] = ROLE_FOLLOWER
-        sig[i, R_AIRSPEED] = va[i]
-        sig[i, R_RELATIVE_COURSE] = chi_i
-        sig[i, R_LEADER_DISTANCE] = math.hypot(xi1, yi1)
-        sig[i, R_LYAPUNOV] = formation_lyapunov(xi1, yi1, chi_i, rc)
     # 6. rates (a frozen UAV's are 0)
     for i in range(n):
         for c in range(S_COUNT):
@@ -286,14 +302,49 @@ def _closed_loop(state, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, 
         if _is_lost(leader, i):
             continue
         v = v1 if i == leader else va[i]
-        out[i, S_X], out[i, S_Y], out[i, S_PSI] = unicycle_rates(v, state[i, S_PSI], u[i], 0.0, 0.0)
+        out[i, S_X], out[i, S_Y] = unicycle_velocity(v, cosp[i], sinp[i], 0.0, 0.0)   # (2.1)
+        out[i, S_PSI] = u[i]
     out[0, S_SOURCE_X] = p[P_SOURCE_VX]
     out[0, S_SOURCE_Y] = p[P_SOURCE_VY]
     if int(p[P_VELOCITY_MODE]) == VELOCITY_OBSERVER:
         out[0, S_F_HAT], out[0, S_VSX_HAT], out[0, S_VSY_HAT] = observer_rates(
-            v1 * math.cos(psi1), v1 * math.sin(psi1), fm[leader], gx, gy, state[0, S_F_HAT],
+            v1 * c1, v1 * s1, fm[leader], gx, gy, state[0, S_F_HAT],
             state[0, S_VSX_HAT], state[0, S_VSY_HAT], p[P_LINEAR_GAIN], p[P_SIGN_GAIN])
-    # signals
+    if signals:
+        _signals(state, p, leader, work, chi1, math.hypot(vx1, vy1), gx, gy, tgx, tgy, rcond,
+                 gstat, vsx, vsy, src_x, src_y, chi1_d, sig)
+
+
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
+def _signals(state, p, leader, work, chi1, v1r, gx, gy, tgx, tgy, rcond, gstat, vsx, vsy, src_x,
+             src_y, chi1_d, sig):
+    """The signals of a step's first stage, from ``_closed_loop``'s values and ``work`` (``sig``:
+    R_FIELD, R_FIELD_MEASURED and R_SEPARATION_ERROR are set there)."""
+    n = state.shape[0]
+    xs, ys, u, va, chi = work[W_XS], work[W_YS], work[W_U], work[W_VA], work[W_CHI]
+    v1 = p[P_LEADER_AIRSPEED]
+    rc = p[P_FORMATION_RADIUS]
+    for i in range(n):
+        if i == leader:
+            sig[i, R_ROLE] = ROLE_LEADER
+            sig[i, R_AIRSPEED] = v1
+            sig[i, R_RELATIVE_COURSE] = chi1
+            sig[i, R_LEADER_DISTANCE] = 0.0
+            sig[i, R_LYAPUNOV] = 0.0
+        elif _is_lost(leader, i):
+            sig[i, R_ROLE] = ROLE_LOST
+            sig[i, R_AIRSPEED] = 0.0
+            sig[i, R_RELATIVE_COURSE] = math.nan
+            sig[i, R_LEADER_DISTANCE] = math.nan
+            sig[i, R_LYAPUNOV] = math.nan
+        else:
+            xi1 = xs[i] - xs[leader]
+            yi1 = ys[i] - ys[leader]
+            sig[i, R_ROLE] = ROLE_FOLLOWER
+            sig[i, R_AIRSPEED] = va[i]
+            sig[i, R_RELATIVE_COURSE] = chi[i]
+            sig[i, R_LEADER_DISTANCE] = math.hypot(xi1, yi1)
+            sig[i, R_LYAPUNOV] = formation_lyapunov(xi1, yi1, chi[i], rc)
     for i in range(n):
         sig[i, R_X] = xs[i]
         sig[i, R_Y] = ys[i]
@@ -319,7 +370,7 @@ def _closed_loop(state, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, 
     sig[0, R_LEADER_RELATIVE_SPEED] = v1r
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _update_metrics(sig, p, t, half, late, m):
     """Fold the signals of one step (start time t [s]) into the streaming metrics ``m``
     (N, M_COUNT). Leader quantities are the acting leader's (row-0 ``R_LEADER_*`` signals)."""
@@ -373,7 +424,7 @@ def _update_metrics(sig, p, t, half, late, m):
             m[0, M_VELOCITY_INSIDE] += 1.0
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy", _nrt=False)
 def _hand_over(state, noise, p, leader):
     """Leader loss, at the first step of the new leader: f_hat restarts at the successor's
     measured reading (the start's rule), v_s_hat carries over (module docstring)."""
@@ -383,33 +434,29 @@ def _hand_over(state, noise, p, leader):
                                     state[leader, S_Y] - state[0, S_SOURCE_Y]) + noise[leader]
 
 
+def workspace(n):
+    """The arrays ``_simulate_run`` works in, for runs of n UAVs: (W_COUNT, n), (K_COUNT, n,
+    S_COUNT) and the step's signals (n, R_COUNT), NaN where no signal of a row is (the leader-only
+    columns of the followers' rows). Allocated here so that the step loop allocates nothing;
+    one set serves a thread's runs one after the other (each overwrites what it reads)."""
+    return np.zeros((W_COUNT, n)), np.empty((K_COUNT, n, S_COUNT)), np.full((n, R_COUNT), np.nan)
+
+
 # Called from Python (``_simulate_runs``), not from a compiled caller: Numba links a callee
 # into its caller's module and optimises and emits it again there (docs/performance.md).
-@nb.njit(cache=True, error_model="numpy", nogil=True)
+# ``_nrt=False``: no reference counting in the loop (the arrays come from ``workspace``).
+@nb.njit(cache=True, error_model="numpy", nogil=True, _nrt=False)
 def _simulate_run(b, states, params, table, seeds, dt, n_steps, record_every, recs, metrics,
-                  fails):
+                  fails, work, stages, sig):
     """Integrate run b of the batch in place; returns its exit status. ``fails[b]`` = (time,
     UAV). The batch's arrays, not the run's views: a view's layout would depend on the batch
-    (``recs[:, b]`` is contiguous when B = 1), and each layout compiles the loop anew."""
+    (``recs[:, b]`` is contiguous when B = 1), and each layout compiles the loop anew.
+    ``work, stages, sig``: ``workspace(N)``."""
     state, p, seed, rec, m, fail = states[b], params[b], seeds[b], recs[:, b], metrics[b], fails[b]
     n = state.shape[0]
     np.random.seed(seed)
-    k1 = np.empty_like(state)
-    k2 = np.empty_like(state)
-    k3 = np.empty_like(state)
-    k4 = np.empty_like(state)
-    tmp = np.empty_like(state)
-    xs = np.empty(n)
-    ys = np.empty(n)
-    fm = np.empty(n)
-    lx = np.empty(n)
-    ly = np.empty(n)
-    lf = np.empty(n)
-    u = np.empty(n)
-    va = np.empty(n)
-    noise = np.zeros(n)
-    sig = np.empty((n, R_COUNT))
-    sig_scratch = np.empty((n, R_COUNT))
+    k1, k2, k3, k4, tmp = stages[K_1], stages[K_2], stages[K_3], stages[K_4], stages[K_TMP]
+    noise = work[W_NOISE]
     sigma = p[P_NOISE_STD]
     half_start = n_steps // 2
     late = late_start(n_steps)
@@ -426,22 +473,24 @@ def _simulate_run(b, states, params, table, seeds, dt, n_steps, record_every, re
             leader = now
             if int(p[P_VELOCITY_MODE]) == VELOCITY_OBSERVER:
                 _hand_over(state, noise, p, leader)
-        _closed_loop(state, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, sig, k1)
+        _closed_loop(state, p, table, leader, work, True, sig, k1)
         if step < n_steps:
             _update_metrics(sig, p, t, step >= half_start, step >= late, m)
         if (record_every > 0 and step % record_every == 0) or (record_every <= 0
                                                                 and step == n_steps):
             if i_rec < rec.shape[0]:
-                rec[i_rec] = sig
+                for i in range(n):      # element by element: no shape check to compile
+                    for c in range(R_COUNT):
+                        rec[i_rec, i, c] = sig[i, c]
                 i_rec += 1
         if step == n_steps:
             break
         rk4_stage(state, k1, 0.5 * dt, tmp)
-        _closed_loop(tmp, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, sig_scratch, k2)
+        _closed_loop(tmp, p, table, leader, work, False, sig, k2)
         rk4_stage(state, k2, 0.5 * dt, tmp)
-        _closed_loop(tmp, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, sig_scratch, k3)
+        _closed_loop(tmp, p, table, leader, work, False, sig, k3)
         rk4_stage(state, k3, dt, tmp)
-        _closed_loop(tmp, noise, p, table, leader, xs, ys, fm, lx, ly, lf, u, va, sig_scratch, k4)
+        _closed_loop(tmp, p, table, leader, work, False, sig, k4)
         rk4_update(state, k1, k2, k3, k4, dt)
         if not all_finite(state):
             return report_nonfinite(state, t + dt, fail)
@@ -450,10 +499,11 @@ def _simulate_run(b, states, params, table, seeds, dt, n_steps, record_every, re
 
 def _simulate_runs(b0, b1, state, params, table, seeds, dt, n_steps, record_every, rec, metrics,
                    status, fail):
-    """Runs b0 .. b1 - 1 of ``simulate_seeking_batch``, one after the other."""
+    """Runs b0 .. b1 - 1 of ``simulate_seeking_batch``, one after the other, in one workspace."""
+    work = workspace(state.shape[1])
     for b in range(b0, b1):
         status[b] = _simulate_run(b, state, params, table, seeds, dt, n_steps, record_every, rec,
-                                  metrics, fail)
+                                  metrics, fail, *work)
 
 
 def simulate_seeking_batch(state, params, table, seeds, dt, n_steps, record_every, rec, metrics,
