@@ -218,9 +218,10 @@ def formation_spacing_airspeed(ahead_x, ahead_y, relative_x, relative_y, leader_
 @nb.njit(cache=True, error_model="numpy")
 def spacing_airspeed(ahead_phase, phase, ahead_distance, distance, desired_separation,
                      nominal_airspeed, airspeed_margin, formation_radius):
-    """``formation_spacing_airspeed`` from the two followers' temporal phases
-    (``formation_temporal_phase``) [rad] and distances to the leader [m] (a simulator evaluates
-    each follower's once a stage). Returns (v_i command [m/s], Delta tau_i [rad])."""
+    """``formation_spacing_airspeed`` ((5.9) with the separation error (5.6)) from the two
+    followers' temporal phases (``formation_temporal_phase``) [rad] and distances to the leader
+    [m] (a simulator evaluates each follower's once a stage). Returns (v_i command [m/s],
+    Delta tau_i [rad])."""
     dtau = separation_error(ahead_phase, phase, desired_separation)
     v = separation_airspeed(nominal_airspeed, airspeed_margin, dtau, ahead_distance, distance,
                             formation_radius)
