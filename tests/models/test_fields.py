@@ -148,6 +148,8 @@ def test_tanh_field_equals_its_closed_form_with_libm_pow_bit_for_bit(beta):
     bit for bit."""
     p = tanh_field_params(F_MAX, ALPHA, beta)
     rng = np.random.default_rng(3)
+    for r in [2.0 ** k for k in range(-30, 31)] + list(rng.uniform(0.0, 1e4, 200)):
+        assert math.pow(r, 1.0) == r and math.pow(r, 0.0) == 1.0   # what the kernel assumes
     for dx, dy in rng.uniform(-3000.0, 3000.0, (200, 2)):
         r = float(np.hypot(dx, dy))
         e = math.exp(-2.0 * (ALPHA * math.pow(r, beta)))

@@ -116,8 +116,9 @@ def _sech2_and_one_minus_tanh(s):
 @nb.njit(cache=True, error_model="numpy")
 def _power(r, beta):
     """r^beta, without libm's pow for the exponents 1 and 0 (the §6.4 field's beta = 1 and its
-    beta - 1): r and 1 are what pow returns for them (C99 F.9.4.4; glibc's pow is within
-    1 ulp, and r is the only double that near r^1), at a small part of its cost."""
+    beta - 1), at a small part of its cost: 1 is what pow returns for the exponent 0 (C99
+    F.9.4.4), and r for the exponent 1 is glibc's result (tests/models/test_fields.py checks
+    it, powers of two included, and the field's bits against pow)."""
     if beta == 1.0:
         return r
     if beta == 0.0:
